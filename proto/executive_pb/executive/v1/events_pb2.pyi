@@ -282,3 +282,23 @@ class BlackboardSnapshotDeleted(_message.Message):
     HANDLE_FIELD_NUMBER: _ClassVar[int]
     handle: str
     def __init__(self, handle: _Optional[str] = ...) -> None: ...
+
+class SuspendRequested(_message.Message):
+    __slots__ = ("tree_id", "node_id", "reason")
+    TREE_ID_FIELD_NUMBER: _ClassVar[int]
+    NODE_ID_FIELD_NUMBER: _ClassVar[int]
+    REASON_FIELD_NUMBER: _ClassVar[int]
+    tree_id: str
+    node_id: int
+    reason: str
+    def __init__(self, tree_id: _Optional[str] = ..., node_id: _Optional[int] = ..., reason: _Optional[str] = ...) -> None: ...
+
+class LoopItemsGenerated(_message.Message):
+    __slots__ = ("tree_id", "node_id", "items")
+    TREE_ID_FIELD_NUMBER: _ClassVar[int]
+    NODE_ID_FIELD_NUMBER: _ClassVar[int]
+    ITEMS_FIELD_NUMBER: _ClassVar[int]
+    tree_id: str
+    node_id: int
+    items: _containers.RepeatedCompositeFieldContainer[_any_pb2.Any]
+    def __init__(self, tree_id: _Optional[str] = ..., node_id: _Optional[int] = ..., items: _Optional[_Iterable[_Union[_any_pb2.Any, _Mapping]]] = ...) -> None: ...

@@ -1,0 +1,272 @@
+"""Compiling and evaluating CEL expressions over the blackboard.
+
+Blackboard keys are top-level CEL identifiers, but they are not known when a tree is loaded. So
+:func:`compile_expression` only *parses* (the binding's ``compile(..., disable_check=True)``):
+every syntactically valid expression compiles, syntax errors raise :class:`CelCompileError`.
+Evaluation then runs that unchecked program with the blackboard values the expression can
+mention, unpacked by :func:`bt.values.to_cel`. Unchecked evaluation has CEL's dynamic semantics
+(``x > 0`` works for a double ``x``, which the type checker would reject) and needs no new CEL
+environment per expression.
+
+Only the type checker resolves qualified enum constants
+(``s.severity == intrinsic_proto.status.ExtendedStatus.Severity.ERROR``); unchecked evaluation
+fails on them. When an unchecked evaluation fails, the expression is type-checked once in an
+environment that declares the present blackboard keys as ``dyn``, and the checked program is
+used from then on for that set of keys. Unknown identifiers and type errors therefore surface as
+:class:`CelEvaluationError` when the expression is evaluated.
+
+Cost, measured on the development machine (Python 3.11, cel-expr-python 0.1.4): about 6 µs per
+``evaluate_bool`` of ``counter < 5`` with ``counter`` an ``Int64Value`` on a 50-key blackboard,
+about 9 µs for ``status.title == 'x'`` over a packed ``ExtendedStatus`` (the binding copies
+messages, so big messages cost more), of which the bare binding call is about 4 µs. Compiling
+(parsing) takes about 10 µs; the first fallback to the type checker for a new set of keys
+takes about 0.6 ms and 130 kB for its environment.
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+from collections.abc import Mapping
+from typing import Final
+
+from cel_expr_python import cel
+from cel_expr_python.ext import (
+    ext_bindings,
+    ext_encoders,
+    ext_lists,
+    ext_math,
+    ext_optional,
+    ext_strings,
+)
+from google.protobuf import any_pb2, descriptor_pool
+
+from bt import values
+
+__all__ = [
+    "CelCompileError",
+    "CelError",
+    "CelEvaluationError",
+    "CelProgram",
+    "compile_expression",
+]
+
+# Over-approximates the identifiers an expression can mention (field names and words inside
+# string literals match too). That only costs unpacking a value the expression never reads,
+# whereas missing a key would make it undefined.
+_IDENTIFIER: Final = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_UNDEFINED: Final = re.compile(r'No value with name "([^"]*)" found in Activation')
+_STATUS_PREFIX: Final = re.compile(r"^[A-Z_]+: ")
+_STATUS_SUFFIX: Final = re.compile(r"\s*\[[A-Z_]+\]$")
+_NO_SUCH_FIELD: Final = re.compile(r"no_such_field : (\S+)")
+_TRACE_MARKER: Final = "=== Source Location Trace"
+_BOOL: Final = cel.Type.BOOL
+_ERROR: Final = cel.Type.ERROR
+
+
+class CelError(Exception):
+    """Base class of CEL errors.
+
+    Attributes:
+        source: The expression.
+        detail: What is wrong, without the expression.
+    """
+
+    def __init__(self, message: str, *, source: str = "", detail: str = "") -> None:
+        super().__init__(message)
+        self.source = source
+        self.detail = detail
+
+
+class CelCompileError(CelError):
+    """The expression is not valid CEL syntax."""
+
+
+class CelEvaluationError(CelError):
+    """The expression failed at evaluation (undefined identifier, type error, ...)."""
+
+
+class CelProgram:
+    """A parsed CEL expression, evaluated against blackboards of packed values.
+
+    Attributes:
+        source: The expression text.
+    """
+
+    __slots__ = ("_checked", "_env", "_identifiers", "_pool", "_unchecked", "source")
+
+    def __init__(self, source: str, pool: descriptor_pool.DescriptorPool) -> None:
+        """Parses ``source``; use :func:`compile_expression`, which caches programs.
+
+        Raises:
+            CelCompileError: ``source`` is not valid CEL syntax.
+        """
+        self.source = source
+        self._pool = pool
+        try:
+            self._unchecked = _environment(pool).compile(source, disable_check=True)
+        except RuntimeError as error:
+            detail = _clean(str(error))
+            raise CelCompileError(
+                f"invalid CEL expression {source!r}: {detail}", source=source, detail=detail
+            ) from None
+        self._identifiers = frozenset(_IDENTIFIER.findall(source))
+        # Keys present -> the type-checked program, or None when the checker rejected it.
+        self._checked: dict[frozenset[str], cel.Expression | None] = {}
+
+    def __repr__(self) -> str:
+        return f"CelProgram({self.source!r})"
+
+    def evaluate(self, variables: Mapping[str, any_pb2.Any]) -> object:
+        """Evaluates the expression with ``variables`` (the blackboard) as identifiers.
+
+        Args:
+            variables: Blackboard key -> packed value. Only keys the expression mentions are
+                unpacked.
+
+        Returns:
+            The result as plain Python (see :func:`bt.values.from_cel`): ``bool``, ``int``,
+            :class:`bt.values.Uint`, ``float``, ``str``, ``bytes``, ``None``, ``list``,
+            ``dict``, a protobuf message, ``timedelta``, ``datetime`` or a ``cel.Type``.
+
+        Raises:
+            CelEvaluationError: Evaluation failed or a value's type cannot be resolved.
+        """
+        return values.from_cel(self._evaluate(variables)[0])
+
+    def evaluate_bool(self, variables: Mapping[str, any_pb2.Any]) -> bool:
+        """Evaluates a condition; like :meth:`evaluate`, but the result must be a ``bool``.
+
+        Raises:
+            CelEvaluationError: Evaluation failed or the result is not a ``bool``.
+        """
+        result, result_type = self._evaluate(variables)
+        if result_type != _BOOL:
+            detail = f"returned {_type_label(result_type)}, expected bool"
+            raise CelEvaluationError(
+                f"expression {self.source!r} {detail}", source=self.source, detail=detail
+            )
+        return bool(result.value())
+
+    def evaluate_any(self, variables: Mapping[str, any_pb2.Any]) -> any_pb2.Any:
+        """Evaluates the expression and packs the result with :func:`bt.values.to_any`.
+
+        Raises:
+            CelEvaluationError: Evaluation failed, or the result cannot be packed.
+        """
+        result = self.evaluate(variables)
+        try:
+            return values.to_any(result)
+        except values.ConversionError as error:
+            raise self._error(str(error)) from error
+
+    def _evaluate(self, variables: Mapping[str, any_pb2.Any]) -> tuple[cel.Value, cel.Type]:
+        """Returns the result and its CEL type, which is never ``error``."""
+        data = self._activation(variables)
+        keys = frozenset(data)
+        checked = self._checked.get(keys)
+        result = (checked or self._unchecked).eval(data=data)
+        result_type = result.type()
+        if result_type != _ERROR:
+            return result, result_type
+        if keys not in self._checked:
+            retry = self._check(keys)
+            if retry is not None:
+                retried = retry.eval(data=data)
+                if retried.type() != _ERROR:
+                    return retried, retried.type()
+        raise self._error(_describe_failure(result.value()))
+
+    def _activation(self, variables: Mapping[str, any_pb2.Any]) -> dict[str, object]:
+        data: dict[str, object] = {}
+        for name in self._identifiers:
+            packed = variables.get(name)
+            if packed is None:
+                continue
+            try:
+                data[name] = values.to_cel(packed, pool=self._pool)
+            except values.UnresolvableTypeError as error:
+                raise self._error(f"blackboard key {name!r}: {error}") from error
+        return data
+
+    def _check(self, keys: frozenset[str]) -> cel.Expression | None:
+        """Type-checks the expression with ``keys`` declared ``dyn``; None if it is rejected."""
+        try:
+            program = _checked_environment(self._pool, keys).compile(self.source)
+        except RuntimeError:
+            program = None  # the runtime error of the unchecked program explains it better
+        self._checked[keys] = program
+        return program
+
+    def _error(self, detail: str) -> CelEvaluationError:
+        return CelEvaluationError(
+            f"evaluating {self.source!r} failed: {detail}", source=self.source, detail=detail
+        )
+
+
+def compile_expression(
+    source: str, *, pool: descriptor_pool.DescriptorPool | None = None
+) -> CelProgram:
+    """Parses a CEL expression; the result is cached by ``(source, pool)``.
+
+    Args:
+        source: The expression. Identifiers need not be known yet.
+        pool: Resolves message types in the expression and in blackboard values;
+            ``descriptor_pool.Default()`` when ``None``.
+
+    Raises:
+        CelCompileError: ``source`` is not valid CEL syntax; the message quotes the expression
+            and points at the error.
+    """
+    return _compile(source, pool or descriptor_pool.Default())
+
+
+@functools.lru_cache(maxsize=4096)
+def _compile(source: str, pool: descriptor_pool.DescriptorPool) -> CelProgram:
+    return CelProgram(source, pool)
+
+
+def _extensions() -> list[cel.CelExtensionBase]:
+    """The standard CEL extension libraries (strings, math, lists, optional, ...)."""
+    return [
+        ext_strings.ExtStrings(),
+        ext_math.ExtMath(),
+        ext_lists.ExtLists(),
+        ext_optional.ExtOptional(),
+        ext_encoders.ExtEncoders(),
+        ext_bindings.ExtBindings(),
+    ]
+
+
+@functools.cache
+def _environment(pool: descriptor_pool.DescriptorPool) -> cel.Env:
+    return cel.NewEnv(pool, extensions=_extensions())
+
+
+@functools.lru_cache(maxsize=256)
+def _checked_environment(pool: descriptor_pool.DescriptorPool, keys: frozenset[str]) -> cel.Env:
+    variables = {key: cel.Type.DYN for key in keys}
+    return cel.NewEnv(pool, variables=variables, extensions=_extensions())
+
+
+def _describe_failure(message: str) -> str:
+    undefined = _UNDEFINED.search(message)
+    if undefined:
+        return f"undefined identifier {undefined.group(1)!r} (no such blackboard key)"
+    no_such_field = _NO_SUCH_FIELD.search(message)
+    if no_such_field:
+        return f"no such field {no_such_field.group(1)!r}"
+    return _clean(message)
+
+
+def _clean(message: str) -> str:
+    """Strips the binding's status code and C++ source trace from an error message."""
+    message = message.split(_TRACE_MARKER, 1)[0].strip()
+    message = _STATUS_SUFFIX.sub("", _STATUS_PREFIX.sub("", message))
+    return message.replace("ERROR: <input>:", "")
+
+
+def _type_label(cel_type: cel.Type) -> str:
+    """CEL's spelling of a type: ``int``, ``list<dyn>``, or a message's full name."""
+    name = cel_type.name()
+    return name if "." in name else name.lower()

@@ -1,0 +1,716 @@
+"""The behavior-tree engine: decides the next node transitions from the tree state alone.
+
+The engine keeps no progress of its own. `Engine.tick` walks the tree from the root, looks at
+each node's folded state and emits the events that move it on (select, evaluate a condition,
+start a skill call, finish). Every event is applied to the state through `bt.state.apply` as it
+is emitted, so the state after a tick is exactly the fold of the events it returned, and a tree
+rebuilt from the log continues where it stopped.
+
+A tick never waits: a task node emits `SkillCallStarted` and stays RUNNING until a
+`SkillCallFinished` event (recorded by the caller when the skill returns) is folded in; the next
+tick then finishes it. Rules that hold for every node:
+
+- A node starts (ACCEPTED → SELECTED) only when `allow_start` is true; while the operation is
+  suspending, running skills finish and composites react, but nothing new starts.
+- Under cancellation a running node goes to CANCELING, its running children are cancelled, and it
+  is CANCELED once none of them is active; a node that never started stays ACCEPTED.
+- A failing node carries an ExtendedStatus; parents propagate their child's status.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+from google.protobuf import any_pb2, descriptor_pool, timestamp_pb2
+from google.protobuf.message import Message
+
+from bt import status as st
+from bt.cel import CelError, compile_expression
+from bt.model import NodeInfo, NodeKey, TreeIndex
+from bt.paths import PathError, apply_assignments
+from bt.state import (
+    PROCESS_SCOPE,
+    TERMINAL_NODE_STATES,
+    CondState,
+    NodeState,
+    Outcome,
+    TreeState,
+    apply,
+)
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import any_list_pb2
+from executive_pb.intrinsic.status import extended_status_pb2
+
+ExtendedStatus = extended_status_pb2.ExtendedStatus
+Disabled = NodeState.ExecutionSettings
+
+
+class Pending(enum.Enum):
+    """A condition result that is not known yet (its tree is still running)."""
+
+    PENDING = "pending"
+    ERROR = "error"
+    CANCELED = "canceled"
+
+
+ConditionResult = bool | Pending
+
+
+@dataclass(frozen=True, slots=True)
+class TickOptions:
+    """What the operation allows this tick."""
+
+    now: timestamp_pb2.Timestamp
+    allow_start: bool = True
+    cancel: bool = False
+
+
+class Engine:
+    """Drives one operation's trees; stateless apart from the `TreeState` it is given."""
+
+    def __init__(self, index: TreeIndex, state: TreeState, *, scope: str = PROCESS_SCOPE) -> None:
+        self.index = index
+        self.state = state
+        self.scope = scope
+        self._events: list[Message] = []
+        self._opts = TickOptions(now=timestamp_pb2.Timestamp())
+
+    # -- the public step -------------------------------------------------------------------
+
+    def tick(self, root: NodeKey, opts: TickOptions) -> list[Message]:
+        """Advance the tree from `root` as far as it can go without waiting; return the events."""
+        self._events = []
+        self._opts = opts
+        self._drive(root, opts.cancel)
+        return self._events
+
+    def emit(self, event: Message) -> None:
+        apply(self.state, self.index, event)
+        self._events.append(event)
+
+    # -- node lifecycle ----------------------------------------------------------------------
+
+    def _drive(self, key: NodeKey, cancel: bool) -> int:
+        """Move one node on as far as possible; return its state afterwards."""
+        rt = self.state.nodes[key]
+        if rt.state == NodeState.ACCEPTED:
+            if cancel or not self._opts.allow_start:
+                return rt.state
+            self._set_state(key, NodeState.SELECTED)
+        if rt.state in (NodeState.SELECTED, NodeState.EVALUATING_CONDITION):
+            self._enter(key, cancel)
+        if rt.state in (NodeState.RUNNING, NodeState.CANCELING):
+            if cancel and rt.state == NodeState.RUNNING:
+                self._set_state(key, NodeState.CANCELING)
+            self._update(key, cancel)
+            if cancel and rt.state == NodeState.CANCELING and not self._has_active_child(key):
+                self._finish(key, NodeState.CANCELED)
+        return rt.state
+
+    def _enter(self, key: NodeKey, cancel: bool) -> None:
+        """SELECTED → (condition) → RUNNING, or straight to a result."""
+        info = self.index.info(key)
+        settings = info.node.decorators.execution_settings
+        if settings.mode == Disabled.DISABLED:
+            self._finish_disabled(info)
+            return
+        if "decorators.condition" in info.conditions:
+            if self.state.nodes[key].state == NodeState.SELECTED:
+                self._set_state(key, NodeState.EVALUATING_CONDITION)
+            result = self._evaluate(info, "decorators.condition", cancel)
+            if result is Pending.PENDING:
+                return
+            if result is Pending.CANCELED:
+                self._finish(key, NodeState.CANCELED)
+                return
+            if result is Pending.ERROR:
+                self._fail(key, self._condition_error(info, "decorators.condition"))
+                return
+            if not result:
+                status = st.node_status(
+                    f"condition of node {self._name(info)} not satisfied",
+                    tree_id=key[0], node_id=key[1],
+                )
+                self._finish(key, NodeState.FAILED, NodeState.FAILED_CONDITION, status)
+                return
+        self._set_state(key, NodeState.RUNNING)
+
+    def _finish_disabled(self, info: NodeInfo) -> None:
+        settings = info.node.decorators.execution_settings
+        wanted = settings.disabled_result_state
+        parent_kind = self.index.info(info.parent).kind if info.parent else ""
+        fail = wanted == Disabled.FAILED or (
+            wanted == Disabled.DISABLED_RESULT_STATE_UNSPECIFIED and parent_kind == "fallback"
+        )
+        if fail:
+            self._fail(info.key, st.node_status(
+                f"node {self._name(info)} is disabled", tree_id=info.key[0], node_id=info.key[1]))
+        else:
+            self._finish(info.key, NodeState.SUCCEEDED)
+
+    def _update(self, key: NodeKey, cancel: bool) -> None:
+        info = self.index.info(key)
+        getattr(self, f"_update_{info.kind}")(info, cancel)
+
+    def _set_state(self, key: NodeKey, to_state: int) -> None:
+        rt = self.state.nodes[key]
+        self.emit(ev.NodeStateChanged(
+            tree_id=key[0], node_id=key[1], from_state=rt.state, to_state=to_state,
+            at=self._opts.now,
+        ))
+
+    def _finish(
+        self,
+        key: NodeKey,
+        to_state: int,
+        reason: int = NodeState.FAILED_EXECUTION,
+        status: ExtendedStatus | None = None,
+    ) -> None:
+        rt = self.state.nodes[key]
+        event = ev.NodeStateChanged(
+            tree_id=key[0], node_id=key[1], from_state=rt.state, to_state=to_state,
+            at=self._opts.now,
+        )
+        if to_state == NodeState.FAILED:
+            event.failure_reason = reason
+            if status is not None:
+                event.status.CopyFrom(status)
+        self.emit(event)
+        if to_state == NodeState.FAILED:
+            self._emit_failure_status(self.index.info(key), status)
+
+    def _fail(self, key: NodeKey, status: ExtendedStatus) -> None:
+        self._finish(key, NodeState.FAILED, NodeState.FAILED_EXECUTION, status)
+
+    def _finish_like(self, key: NodeKey, child: NodeKey) -> None:
+        """Finish `key` with its child's result (and status)."""
+        crt = self.state.nodes[child]
+        if crt.state == NodeState.FAILED:
+            self._fail(key, crt.status or ExtendedStatus())
+        else:
+            self._finish(key, crt.state)
+
+    def _emit_failure_status(self, info: NodeInfo, status: ExtendedStatus | None) -> None:
+        decorators = info.node.decorators
+        if not decorators.HasField("on_failure"):
+            return
+        settings = decorators.on_failure.emit_extended_status
+        if not settings.to_blackboard_key:
+            return
+        if settings.HasField("extended_status"):
+            written = ExtendedStatus()
+            written.CopyFrom(settings.extended_status)
+            if status is not None and status != settings.extended_status:
+                written.context.append(status)
+        else:
+            written = status or ExtendedStatus()
+        self._set_value(settings.to_blackboard_key, written)
+
+    def _has_active_child(self, key: NodeKey) -> bool:
+        info = self.index.info(key)
+        roots = [self.index.root(t) for t in info.condition_trees.values()]
+        for child in [*info.children, *roots]:
+            s = self.state.nodes[child].state
+            if s not in TERMINAL_NODE_STATES and s != NodeState.ACCEPTED:
+                return True
+        if info.kind == "task":
+            call = self.state.calls.get(self.state.nodes[key].call_id)
+            return call is not None and call.in_flight
+        return False
+
+    # -- composites --------------------------------------------------------------------------
+
+    def _update_sequence(self, info: NodeInfo, cancel: bool) -> None:
+        for child in info.children:
+            s = self._drive(child, cancel)
+            if s == NodeState.SUCCEEDED:
+                continue
+            if s == NodeState.FAILED:
+                self._finish_like(info.key, child)
+            return
+        self._finish(info.key, NodeState.SUCCEEDED)
+
+    def _update_parallel(self, info: NodeInfo, cancel: bool) -> None:
+        def failed() -> bool:
+            return any(self.state.nodes[c].state == NodeState.FAILED for c in info.children)
+
+        for child in info.children:
+            self._drive(child, cancel or failed())
+        if failed():
+            for child in info.children:
+                self._drive(child, True)
+            if not self._has_active_child(info.key):
+                statuses = [self.state.nodes[c].status or ExtendedStatus() for c in info.children
+                            if self.state.nodes[c].state == NodeState.FAILED]
+                self._fail(info.key, st.collect(statuses, tree_id=info.key[0],
+                                                node_id=info.key[1]))
+            return
+        if all(self.state.nodes[c].state == NodeState.SUCCEEDED for c in info.children):
+            self._finish(info.key, NodeState.SUCCEEDED)
+
+    def _update_sub_tree(self, info: NodeInfo, cancel: bool) -> None:
+        if not info.children:
+            self._finish(info.key, NodeState.SUCCEEDED)
+            return
+        if self._drive(info.children[0], cancel) in (NodeState.SUCCEEDED, NodeState.FAILED):
+            self._finish_like(info.key, info.children[0])
+
+    def _update_selector(self, info: NodeInfo, cancel: bool) -> None:
+        chosen = next((c for c in info.children if self.state.nodes[c].state != NodeState.ACCEPTED),
+                      None)
+        if chosen is None:
+            if cancel or not self._opts.allow_start:
+                return
+            for i, child in enumerate(info.children):
+                path, owner = self._selector_guard(info, i)
+                result = self._evaluate(owner, path, cancel) if path else True
+                if result is Pending.PENDING or result is Pending.CANCELED:
+                    return
+                if result is Pending.ERROR:
+                    self._fail(info.key, self._condition_error(owner, path))
+                    return
+                if result:
+                    chosen = child
+                    break
+            else:
+                self._fail(info.key, st.node_status(
+                    f"no branch of selector {self._name(info)} has a satisfied condition",
+                    tree_id=info.key[0], node_id=info.key[1]))
+                return
+        if self._drive(chosen, cancel) in (NodeState.SUCCEEDED, NodeState.FAILED):
+            self._finish_like(info.key, chosen)
+
+    def _selector_guard(self, info: NodeInfo, i: int) -> tuple[str, NodeInfo]:
+        """The condition guarding branch i: on the selector, or (deprecated form) on the child."""
+        if info.node.selector.branches:
+            path = f"branches[{i}].condition"
+            return (path if path in info.conditions else ""), info
+        child = self.index.info(info.children[i])
+        path = "decorators.condition"
+        return (path if path in child.conditions else ""), child
+
+    def _update_fallback(self, info: NodeInfo, cancel: bool) -> None:
+        statuses: list[ExtendedStatus] = []
+        for i, child in enumerate(info.children):
+            crt = self.state.nodes[child]
+            path = f"tries[{i}].condition"
+            if crt.state == NodeState.ACCEPTED and path in info.conditions:
+                if cancel or not self._opts.allow_start:
+                    return
+                result = self._evaluate(info, path, cancel)
+                if result is Pending.PENDING or result is Pending.CANCELED:
+                    return
+                if result is Pending.ERROR:
+                    self._fail(info.key, self._condition_error(info, path))
+                    return
+                if not result:
+                    continue
+            s = self._drive(child, cancel)
+            if s == NodeState.SUCCEEDED:
+                self._finish(info.key, NodeState.SUCCEEDED)
+                return
+            if s != NodeState.FAILED:
+                return
+            statuses.append(crt.status or ExtendedStatus())
+        self._fail(info.key, st.node_status(
+            f"every try of fallback {self._name(info)} failed",
+            tree_id=info.key[0], node_id=info.key[1], context=statuses))
+
+    def _update_branch(self, info: NodeInfo, cancel: bool) -> None:
+        branch = info.node.branch
+        if "if" in info.conditions:
+            result = self._evaluate(info, "if", cancel)
+            if result is Pending.PENDING or result is Pending.CANCELED:
+                return
+            if result is Pending.ERROR:
+                self._fail(info.key, self._condition_error(info, "if"))
+                return
+        else:
+            result = False
+        field = "then" if result else "else"
+        if not branch.HasField(field):
+            self._finish(info.key, NodeState.SUCCEEDED)
+            return
+        child = (info.key[0], getattr(branch, field).id)
+        if self._drive(child, cancel) in (NodeState.SUCCEEDED, NodeState.FAILED):
+            self._finish_like(info.key, child)
+
+    def _update_retry(self, info: NodeInfo, cancel: bool) -> None:
+        retry = info.node.retry
+        rt = self.state.nodes[info.key]
+        if rt.counter is None:
+            self._set_counter(info, 0, retry.retry_counter_blackboard_key)
+        if not retry.HasField("child"):
+            self._finish(info.key, NodeState.SUCCEEDED)
+            return
+        child = (info.key[0], retry.child.id)
+        recovery = (info.key[0], retry.recovery.id) if retry.HasField("recovery") else None
+        while True:
+            s = self._drive(child, cancel)
+            if s == NodeState.SUCCEEDED:
+                self._finish(info.key, NodeState.SUCCEEDED)
+                return
+            if s != NodeState.FAILED:
+                return
+            tries = (rt.counter or 0) + 1
+            if retry.max_tries > 0 and tries >= retry.max_tries:
+                self._finish_like(info.key, child)
+                return
+            if recovery is not None:
+                rs = self._drive(recovery, cancel)
+                if rs == NodeState.FAILED:
+                    self._finish_like(info.key, recovery)
+                    return
+                if rs != NodeState.SUCCEEDED:
+                    return
+            if cancel or not self._opts.allow_start:
+                return
+            self.emit(ev.NodeChildrenReset(tree_id=info.key[0], node_id=info.key[1]))
+            self._set_counter(info, tries, retry.retry_counter_blackboard_key)
+
+    def _update_loop(self, info: NodeInfo, cancel: bool) -> None:
+        loop = info.node.loop
+        rt = self.state.nodes[info.key]
+        if rt.counter is None and not self._start_loop(info):
+            return
+        if not loop.HasField("do"):
+            self._finish(info.key, NodeState.SUCCEEDED)
+            return
+        body = (info.key[0], getattr(loop, "do").id)
+        while True:
+            count = rt.counter or 0
+            if self.state.nodes[body].state == NodeState.ACCEPTED:
+                if cancel or not self._opts.allow_start:
+                    return
+                go_on = self._loop_may_continue(info, count, cancel)
+                if go_on is not True:
+                    if go_on is False:
+                        self._finish(info.key, NodeState.SUCCEEDED)
+                    return
+            s = self._drive(body, cancel)
+            if s == NodeState.FAILED:
+                self._finish_like(info.key, body)
+                return
+            if s != NodeState.SUCCEEDED:
+                return
+            self._set_counter(info, count + 1, "")
+            if loop.max_times and count + 1 >= loop.max_times:
+                self._finish(info.key, NodeState.SUCCEEDED)
+                return
+            self.emit(ev.NodeChildrenReset(tree_id=info.key[0], node_id=info.key[1]))
+
+    def _start_loop(self, info: NodeInfo) -> bool:
+        """First entry: fix the for_each items, set the counter. False if that failed."""
+        loop = info.node.loop
+        if loop.WhichOneof("loop_type") == "for_each":
+            items = self._loop_items(info)
+            if items is None:
+                return False
+            self.emit(ev.LoopItemsGenerated(tree_id=info.key[0], node_id=info.key[1], items=items))
+        self._set_counter(info, 0, "")
+        return True
+
+    def _loop_items(self, info: NodeInfo) -> list[any_pb2.Any] | None:
+        for_each = info.node.loop.for_each
+        if for_each.WhichOneof("for_each_generator_type") == "protos":
+            return list(for_each.protos.items)
+        try:
+            value = compile_expression(for_each.generator_cel_expression).evaluate_any(
+                self._variables())
+        except CelError as exc:
+            self._fail(info.key, st.node_status(
+                f"for_each generator of loop {self._name(info)} failed: {exc}",
+                tree_id=info.key[0], node_id=info.key[1], code=st.CONDITION_ERROR))
+            return None
+        return _as_items(value)
+
+    def _loop_may_continue(self, info: NodeInfo, count: int, cancel: bool) -> bool | None:
+        """Before iteration `count`: True to run it, False when the loop is done, None to wait."""
+        loop = info.node.loop
+        if loop.max_times and count >= loop.max_times:
+            return False
+        if loop.loop_counter_blackboard_key:
+            # The blackboard counter is the index of the iteration about to run.
+            self._set_value(loop.loop_counter_blackboard_key, _int64(count))
+        items = self.state.nodes[info.key].loop_items
+        if items is not None:
+            if count >= len(items):
+                return False
+            self._set_value(loop.for_each.value_blackboard_key, items[count])
+        if "while" in info.conditions:
+            result = self._evaluate(info, "while", cancel)
+            if result is Pending.PENDING or result is Pending.CANCELED:
+                return None
+            if result is Pending.ERROR:
+                self._fail(info.key, self._condition_error(info, "while"))
+                return None
+            return bool(result)
+        return True
+
+    def _set_counter(self, info: NodeInfo, value: int, blackboard_key: str) -> None:
+        self.emit(ev.NodeCounterChanged(tree_id=info.key[0], node_id=info.key[1], value=value))
+        if blackboard_key:
+            self._set_value(blackboard_key, _int64(value))
+
+    # -- leaves ------------------------------------------------------------------------------
+
+    def _update_task(self, info: NodeInfo, cancel: bool) -> None:
+        rt = self.state.nodes[info.key]
+        if not rt.call_id:
+            if cancel:
+                self._finish(info.key, NodeState.CANCELED)
+            else:
+                self._start_call(info)
+            return
+        call = self.state.calls[rt.call_id]
+        if call.in_flight:
+            if cancel and not call.cancel_requested:
+                self.emit(ev.SkillCallCancelRequested(call_id=call.call_id, at=self._opts.now))
+            return
+        if call.outcome == Outcome.OUTCOME_SUCCEEDED:
+            name = info.node.task.call_behavior.return_value_name
+            if name and call.result is not None:
+                self._set_value(name, call.result)
+            self._finish(info.key, NodeState.SUCCEEDED)
+        elif call.outcome == Outcome.OUTCOME_CANCELED:
+            self._finish(info.key, NodeState.CANCELED)
+        else:
+            self._fail(info.key, call.status or st.node_status(
+                f"skill {call.skill_id} failed", tree_id=info.key[0], node_id=info.key[1],
+                code=st.SKILL_FAILED))
+
+    def _start_call(self, info: NodeInfo) -> None:
+        behavior = info.node.task.call_behavior
+        try:
+            values = [
+                (a.parameter_path,
+                 compile_expression(a.cel_expression).evaluate(self._variables()))
+                for a in behavior.assignments
+            ]
+            params = (apply_assignments(behavior.parameters, values) if values
+                      else behavior.parameters)
+        except (CelError, PathError) as exc:
+            self._fail(info.key, st.node_status(
+                f"parameters of node {self._name(info)} could not be assigned: {exc}",
+                tree_id=info.key[0], node_id=info.key[1], code=st.ASSIGNMENT_ERROR))
+            return
+        call_id = f"call-{len(self.state.calls) + 1}"
+        self.emit(ev.SkillCallStarted(
+            call_id=call_id, tree_id=info.key[0], node_id=info.key[1],
+            skill_id=behavior.skill_id, parameters=params, at=self._opts.now,
+        ))
+
+    def _update_debug(self, info: NodeInfo, cancel: bool) -> None:
+        rt = self.state.nodes[info.key]
+        if cancel:
+            self._finish(info.key, NodeState.CANCELED)
+        elif not info.node.debug.HasField("suspend"):
+            self._finish(info.key, NodeState.SUCCEEDED)
+        elif not rt.suspend_requested:
+            self.emit(ev.SuspendRequested(
+                tree_id=info.key[0], node_id=info.key[1],
+                reason=f"debug node {self._name(info)} suspends the operation"))
+        elif self._opts.allow_start:
+            if info.node.debug.suspend.fail_on_resume:
+                self._fail(info.key, st.node_status(
+                    f"debug node {self._name(info)} fails on resume", tree_id=info.key[0],
+                    node_id=info.key[1], code=st.DEBUG_FAIL_ON_RESUME))
+            else:
+                self._finish(info.key, NodeState.SUCCEEDED)
+
+    def _update_fail(self, info: NodeInfo, cancel: bool) -> None:
+        settings = info.node.decorators.on_failure.emit_extended_status
+        if settings.HasField("extended_status"):
+            status = ExtendedStatus()
+            status.CopyFrom(settings.extended_status)
+            if not status.HasField("related_to"):
+                status.related_to.behavior_tree_node.tree_id = info.key[0]
+                status.related_to.behavior_tree_node.node_id = info.key[1]
+        else:
+            status = st.node_status(f"fail node {self._name(info)}", tree_id=info.key[0],
+                                    node_id=info.key[1], code=st.FAIL_NODE)
+        self._finish(info.key, NodeState.FAILED, NodeState.FAILED_EXECUTION, status)
+
+    def _update_data(self, info: NodeInfo, cancel: bool) -> None:
+        data = info.node.data
+        if data.WhichOneof("operation_type") == "remove":
+            key = data.remove.blackboard_key
+            if key in self.state.scope(self.scope):
+                self.emit(ev.BlackboardValueDeleted(scope=self.scope, key=key))
+            self._finish(info.key, NodeState.SUCCEEDED)
+            return
+        update = data.create_or_update
+        try:
+            value = self._data_value(update)
+        except (CelError, LookupError) as exc:
+            self._fail(info.key, st.node_status(
+                f"data node {self._name(info)} could not compute {update.blackboard_key!r}: {exc}",
+                tree_id=info.key[0], node_id=info.key[1], code=st.DATA_ERROR))
+            return
+        self._set_value(update.blackboard_key, value)
+        self._finish(info.key, NodeState.SUCCEEDED)
+
+    def _data_value(self, update: NodeState.Decorators) -> any_pb2.Any:  # type: ignore[name-defined]
+        kind = update.WhichOneof("input_type")
+        if kind == "cel_expression":
+            return compile_expression(update.cel_expression).evaluate_any(self._variables())
+        if kind == "protos":
+            packed = any_pb2.Any()
+            packed.Pack(update.protos)
+            return packed
+        type_name = update.proto.type_url.rsplit("/", 1)[-1]
+        try:
+            descriptor_pool.Default().FindMessageTypeByName(type_name)
+        except KeyError as exc:
+            raise LookupError(f"unknown message type {type_name!r}") from exc
+        return update.proto
+
+    # -- conditions --------------------------------------------------------------------------
+
+    def _evaluate(self, info: NodeInfo, path: str, cancel: bool) -> ConditionResult:
+        """Evaluate (or continue evaluating) the condition at `path` of a node."""
+        ckey = (info.key[0], info.key[1], path)
+        known = self.state.conditions.get(ckey)
+        if known is not None and known.state == CondState.FINISHED:
+            return bool(known.satisfied)
+        if known is not None and known.state == CondState.ERROR:
+            return Pending.ERROR
+        cond = info.all_conditions[path]
+        kind = cond.WhichOneof("condition_type")
+        if kind == "behavior_tree":
+            return self._evaluate_tree(info, path, cancel)
+        if kind in ("all_of", "any_of"):
+            result = self._evaluate_compound(info, path, kind, cancel)
+        elif kind == "not":
+            inner = self._evaluate(info, f"{path}.not", cancel)
+            result = inner if isinstance(inner, Pending) else not inner
+        elif kind == "status_match":
+            result = self._status_matches(cond.status_match)
+        else:
+            try:
+                program = compile_expression(cond.blackboard.cel_expression)
+                result = program.evaluate_bool(self._variables())
+            except CelError as exc:
+                self._condition_finished(ckey, error=str(exc))
+                return Pending.ERROR
+        if result is Pending.ERROR:
+            self._condition_finished(ckey, error="a part of the condition failed")
+        elif not isinstance(result, Pending):
+            self._condition_finished(ckey, satisfied=result)
+        return result
+
+    def _evaluate_compound(
+        self, info: NodeInfo, path: str, kind: str, cancel: bool
+    ) -> ConditionResult:
+        parts = getattr(info.all_conditions[path], kind).conditions
+        decisive = kind == "any_of"  # the value that ends the evaluation early
+        for i in range(len(parts)):
+            result = self._evaluate(info, f"{path}.{kind}[{i}]", cancel)
+            if isinstance(result, Pending) or result == decisive:
+                return result
+        return not decisive
+
+    def _evaluate_tree(self, info: NodeInfo, path: str, cancel: bool) -> ConditionResult:
+        ckey = (info.key[0], info.key[1], path)
+        root = self.index.root(info.condition_trees[path])
+        if ckey not in self.state.conditions:
+            if cancel or not self._opts.allow_start:
+                return Pending.PENDING
+            self.emit(ev.ConditionEvaluated(tree_id=ckey[0], node_id=ckey[1], path=path,
+                                            state=CondState.EVALUATING))
+        s = self._drive(root, cancel)
+        if s in (NodeState.SUCCEEDED, NodeState.FAILED):
+            self._condition_finished(ckey, satisfied=s == NodeState.SUCCEEDED)
+            return s == NodeState.SUCCEEDED
+        if s == NodeState.CANCELED or (cancel and s == NodeState.ACCEPTED):
+            self.emit(ev.ConditionEvaluated(tree_id=ckey[0], node_id=ckey[1], path=path,
+                                            state=CondState.CANCELED))
+            return Pending.CANCELED
+        return Pending.PENDING
+
+    def _condition_finished(
+        self, ckey: tuple[str, int, str], *, satisfied: bool = False, error: str = ""
+    ) -> None:
+        event = ev.ConditionEvaluated(tree_id=ckey[0], node_id=ckey[1], path=ckey[2],
+                                      state=CondState.ERROR if error else CondState.FINISHED,
+                                      satisfied=satisfied)
+        if error:
+            event.error.CopyFrom(st.node_status(
+                f"condition {ckey[2]} failed: {error}", tree_id=ckey[0], node_id=ckey[1],
+                code=st.CONDITION_ERROR))
+        self.emit(event)
+
+    def _condition_error(self, info: NodeInfo, path: str) -> ExtendedStatus:
+        known = self.state.conditions.get((info.key[0], info.key[1], path))
+        if known is not None and known.error is not None:
+            return known.error
+        return st.node_status(f"condition {path} of node {self._name(info)} failed",
+                              tree_id=info.key[0], node_id=info.key[1], code=st.CONDITION_ERROR)
+
+    def _status_matches(self, match: NodeState.Decorators) -> bool:  # type: ignore[name-defined]
+        value = self.state.scope(self.scope).get(match.blackboard_key)
+        found = ExtendedStatus()
+        if value is None or not value.Unpack(found):
+            return False
+        want = match.status_code
+        return ((not want.component or want.component == found.status_code.component)
+                and (want.code == 0 or want.code == found.status_code.code))
+
+    # -- helpers -----------------------------------------------------------------------------
+
+    def _variables(self) -> dict[str, any_pb2.Any]:
+        return self.state.scope(self.scope)
+
+    def _set_value(self, key: str, value: Message) -> None:
+        packed = value if isinstance(value, any_pb2.Any) else _pack(value)
+        self.emit(ev.BlackboardValueSet(scope=self.scope, key=key, value=packed))
+
+    @staticmethod
+    def _name(info: NodeInfo) -> str:
+        node = info.node
+        label = f"{node.name!r} " if node.name else ""
+        return f"{label}({info.key[0]}:{info.key[1]})"
+
+
+def _pack(message: Message) -> any_pb2.Any:
+    packed = any_pb2.Any()
+    packed.Pack(message)
+    return packed
+
+
+def _int64(value: int) -> Message:
+    from google.protobuf import wrappers_pb2
+
+    return wrappers_pb2.Int64Value(value=value)
+
+
+def _as_items(value: any_pb2.Any) -> list[any_pb2.Any]:
+    """The elements of a list value produced by a for_each generator."""
+    items = any_list_pb2.AnyList()
+    if value.Unpack(items):
+        return list(items.items)
+    from google.protobuf import struct_pb2
+
+    values = struct_pb2.ListValue()
+    if value.Unpack(values):
+        return [_pack(v) for v in values.values]
+    return [value]
+
+
+def suspend_events(state: TreeState, now: timestamp_pb2.Timestamp) -> list[Message]:
+    """Node transitions when the operation becomes SUSPENDED: nodes in progress show SUSPENDED."""
+    return [
+        ev.NodeStateChanged(tree_id=k[0], node_id=k[1], from_state=rt.state,
+                            to_state=NodeState.SUSPENDED, at=now)
+        for k, rt in state.nodes.items() if rt.state == NodeState.RUNNING
+    ]
+
+
+def resume_events(state: TreeState, now: timestamp_pb2.Timestamp) -> list[Message]:
+    """Node transitions when a suspended operation resumes: SUSPENDED nodes run again."""
+    return [
+        ev.NodeStateChanged(tree_id=k[0], node_id=k[1], from_state=rt.state,
+                            to_state=NodeState.RUNNING, at=now)
+        for k, rt in state.nodes.items() if rt.state == NodeState.SUSPENDED
+    ]

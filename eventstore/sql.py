@@ -1,0 +1,219 @@
+"""A :class:`~eventstore.recorder.Recorder` on SQLAlchemy async Core, for any backend.
+
+Backend modules (``eventstore.sqlite``; later ``eventstore.postgres``) create the
+engines with their connection settings, migrate the schema, and construct a subclass of
+:class:`SQLRecorder`. Everything here is plain SQLAlchemy Core on the backend-neutral
+tables of :mod:`eventstore.schema`.
+
+Writes go through one :class:`~eventstore.writer.GroupCommitWriter` on a dedicated
+connection; reads use a separate engine (a pool of connections), each read a single
+statement, so readers never wait for the writer (WAL on SQLite, MVCC on PostgreSQL).
+"""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import AsyncIterator, Sequence
+from types import TracebackType
+from typing import Any, Self
+
+from sqlalchemy import Select, func, select
+from sqlalchemy.ext.asyncio import AsyncEngine
+
+from ._sql import translate_errors
+from .recorder import ANY_VERSION, NewEvent, StoreClosedError, StoredEvent
+from .schema import events, from_micros
+from .subscriptions import SubscriptionHub
+from .writer import GroupCommitWriter, WriterStats
+
+__all__ = ["SQLRecorder"]
+
+_COLUMNS = (
+    events.c.seq,
+    events.c.stream,
+    events.c.version,
+    events.c.type,
+    events.c.data,
+    events.c.recorded_at,
+)
+
+
+class SQLRecorder:
+    """The event store on a write engine and a read engine.
+
+    Construct through a backend's ``open_*`` function, which also migrates the schema
+    and calls :meth:`start`.
+
+    Args:
+        write_engine: Engine of the writer's single connection.
+        read_engine: Engine for reads; may be the same engine as ``write_engine`` if its
+            pool has room for the writer's connection and the readers.
+        max_batch_requests: At most this many appends per transaction.
+        max_batch_events: Close a batch once it holds this many events.
+        subscriber_buffer: Live events buffered per subscription before it falls back
+            to reading the table.
+    """
+
+    def __init__(
+        self,
+        write_engine: AsyncEngine,
+        read_engine: AsyncEngine,
+        *,
+        max_batch_requests: int = 1000,
+        max_batch_events: int = 10_000,
+        subscriber_buffer: int = 10_000,
+    ) -> None:
+        self._write_engine = write_engine
+        self._read_engine = read_engine
+        self._hub = SubscriptionHub(self._read_for_subscription, buffer_capacity=subscriber_buffer)
+        self._writer = GroupCommitWriter(
+            write_engine,
+            self._hub,
+            max_batch_requests=max_batch_requests,
+            max_batch_events=max_batch_events,
+        )
+        self._closed = False
+        self._close_lock = asyncio.Lock()
+        self._reads_in_flight = 0
+        self._reads_idle = asyncio.Event()
+        self._reads_idle.set()
+
+    async def start(self) -> None:
+        """Start the writer (called once by the backend's ``open_*`` function)."""
+        await self._writer.start()
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` has been called."""
+        return self._closed
+
+    @property
+    def stats(self) -> WriterStats:
+        """The writer's counters (batches, requests, events, conflicts)."""
+        return self._writer.stats
+
+    async def append(
+        self, stream: str, events: Sequence[NewEvent], expected_version: int
+    ) -> list[StoredEvent]:
+        """Append events to a stream atomically; see :meth:`Recorder.append`."""
+        if not isinstance(stream, str) or not stream:
+            raise ValueError("stream must be a non-empty string")
+        if not isinstance(expected_version, int) or expected_version < ANY_VERSION:
+            raise ValueError(f"invalid expected_version {expected_version!r}")
+        for event in events:
+            if not isinstance(event.data, bytes):
+                raise TypeError(f"event data must be bytes, not {type(event.data).__name__}")
+        if self._closed:
+            raise StoreClosedError("the event store is closed")
+        # A tuple: the caller may not mutate the batch while it waits in the queue.
+        return await self._writer.append(stream, tuple(events), expected_version)
+
+    async def read_stream(self, stream: str, *, from_version: int = 1) -> list[StoredEvent]:
+        """Return a stream's events from ``from_version`` on, in version order."""
+        query = (
+            select(*_COLUMNS)
+            .where(events.c.stream == stream, events.c.version >= from_version)
+            .order_by(events.c.version)
+        )
+        return await self._read_events(query)
+
+    async def read_all(self, *, after_seq: int = 0, limit: int | None = None) -> list[StoredEvent]:
+        """Return events with ``seq > after_seq`` in seq order, at most ``limit``."""
+        if limit is not None and limit < 0:
+            raise ValueError("limit must be >= 0")
+        query = select(*_COLUMNS).where(events.c.seq > after_seq).order_by(events.c.seq)
+        if limit is not None:
+            query = query.limit(limit)
+        return await self._read_events(query)
+
+    async def subscribe(self, *, after_seq: int = 0) -> AsyncIterator[StoredEvent]:
+        """Yield every committed event after ``after_seq``; see :meth:`Recorder.subscribe`.
+
+        Raises:
+            StoreClosedError: The store was already closed when iteration began.
+        """
+        if self._closed:
+            raise StoreClosedError("the event store is closed")
+        async for event in self._hub.subscribe(after_seq):
+            yield event
+
+    async def stream_version(self, stream: str) -> int:
+        """Return the stream's version (0 if it does not exist)."""
+        query = select(func.coalesce(func.max(events.c.version), 0)).where(
+            events.c.stream == stream
+        )
+        return int(await self._read_scalar(query))
+
+    async def list_streams(self) -> list[tuple[str, int]]:
+        """Return ``(stream, version)`` of every stream, ordered by stream name."""
+        query = (
+            select(events.c.stream, func.max(events.c.version))
+            .group_by(events.c.stream)
+            .order_by(events.c.stream)
+        )
+        rows = await self._read(query)
+        return [(stream, int(version)) for stream, version in rows]
+
+    async def head_seq(self) -> int:
+        """Return the last committed seq (0 if the store is empty)."""
+        return int(await self._read_scalar(select(func.coalesce(func.max(events.c.seq), 0))))
+
+    async def close(self) -> None:
+        """Commit what is queued, stop the writer, end subscriptions, dispose engines.
+
+        Idempotent. Appends and reads after close raise :class:`StoreClosedError`.
+        """
+        async with self._close_lock:
+            if self._closed:
+                return
+            self._closed = True
+            try:
+                await self._writer.stop()
+            finally:
+                self._hub.close()
+                # Reads already running finish on their connections before disposal.
+                await self._reads_idle.wait()
+                await self._write_engine.dispose()
+                if self._read_engine is not self._write_engine:
+                    await self._read_engine.dispose()
+
+    async def __aenter__(self) -> Self:
+        return self
+
+    async def __aexit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        await self.close()
+
+    async def _read(self, query: Select[Any]) -> list[Any]:
+        if self._closed:
+            raise StoreClosedError("the event store is closed")
+        self._reads_in_flight += 1
+        self._reads_idle.clear()
+        try:
+            with translate_errors("read"):
+                async with self._read_engine.connect() as connection:
+                    return list((await connection.execute(query)).tuples())
+        finally:
+            self._reads_in_flight -= 1
+            if not self._reads_in_flight:
+                self._reads_idle.set()
+
+    async def _read_scalar(self, query: Select[Any]) -> Any:
+        return (await self._read(query))[0][0]
+
+    async def _read_events(self, query: Select[Any]) -> list[StoredEvent]:
+        return [
+            StoredEvent(seq, stream, version, type_, data, from_micros(recorded_at))
+            for seq, stream, version, type_, data, recorded_at in await self._read(query)
+        ]
+
+    async def _read_for_subscription(self, after_seq: int, limit: int) -> list[StoredEvent]:
+        # A subscription that reads while the store closes just ends (it sees the
+        # hub closed next), rather than failing with StoreClosedError.
+        if self._closed:
+            return []
+        return await self.read_all(after_seq=after_seq, limit=limit)

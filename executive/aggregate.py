@@ -1,0 +1,274 @@
+"""The operation aggregate: its state is a pure fold of its events; commands decide events.
+
+`evolve(state, event)` is the only way an operation's state changes, live and on rebuild.
+`decide_*` functions check a command against the current state and the lifecycle table and
+return the events it causes, or raise an `ExecutiveError`; they do no I/O and read no clock
+(the time comes in with the command).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from google.protobuf import any_pb2, duration_pb2, timestamp_pb2
+from google.protobuf.message import Message
+
+from bt.engine import resume_events
+from bt.model import TreeIndex
+from bt.state import ENGINE_EVENT_TYPES, TreeState, apply
+from executive import lifecycle
+from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import (
+    behavior_tree_pb2,
+    executive_execution_mode_pb2,
+    executive_service_pb2,
+    run_metadata_pb2,
+)
+from executive_pb.intrinsic.status import extended_status_pb2
+
+S = run_metadata_pb2.RunMetadata.State
+BehaviorTree = behavior_tree_pb2.BehaviorTree
+ExtendedStatus = extended_status_pb2.ExtendedStatus
+ExecutionMode = executive_execution_mode_pb2.ExecutionMode
+SimulationMode = executive_execution_mode_pb2.SimulationMode
+
+
+def stream_name(operation: str) -> str:
+    return f"operation-{operation}"
+
+
+@dataclass
+class OperationState:
+    """Everything known about one operation, folded from its stream."""
+
+    name: str = ""
+    version: int = 0  # the stream version this state is the fold of
+    tree: BehaviorTree = field(default_factory=BehaviorTree)
+    index: TreeIndex | None = None
+    run: TreeState = field(default_factory=TreeState)
+    state: int = S.UNSPECIFIED
+    started: ev.OperationStarted | None = None
+    diagnostics: ExtendedStatus | None = None
+    error: ExtendedStatus | None = None
+    error_code: int = 0
+    result: any_pb2.Any | None = None
+    start_time: timestamp_pb2.Timestamp | None = None
+    execution_time: duration_pb2.Duration | None = None
+    running_since: timestamp_pb2.Timestamp | None = None
+    execution_mode: int = ExecutionMode.EXECUTION_MODE_UNSPECIFIED
+    deleted: bool = False
+    history: list[int] = field(default_factory=list)  # every state the stream recorded
+
+    @property
+    def exists(self) -> bool:
+        return self.state != S.UNSPECIFIED and not self.deleted
+
+    @property
+    def root(self) -> tuple[str, int]:
+        assert self.index is not None
+        if self.started is not None and self.started.HasField("start_tree_id"):
+            return (self.started.start_tree_id, self.started.start_node_id)
+        return self.index.root(self.index.process_tree_id)
+
+
+# -- evolve -----------------------------------------------------------------------------------
+
+
+def _created(s: OperationState, e: ev.OperationCreated) -> None:
+    s.name = e.name
+    s.tree = BehaviorTree()
+    s.tree.CopyFrom(e.behavior_tree)
+    s.index = TreeIndex(s.tree)
+    s.run = TreeState.initial(s.index)
+    if e.HasField("diagnostics"):
+        s.diagnostics = _copy(e.diagnostics)
+
+
+def _started(s: OperationState, e: ev.OperationStarted) -> None:
+    s.started = _copy(e)
+    s.execution_mode = e.execution_mode or ExecutionMode.EXECUTION_MODE_NORMAL
+
+
+def _state_changed(s: OperationState, e: ev.OperationStateChanged) -> None:
+    if s.state == S.RUNNING and s.running_since is not None:
+        _add_running_time(s, e.at)
+    s.state = e.to_state
+    s.history.append(e.to_state)
+    if e.to_state == S.RUNNING:
+        s.running_since = _copy(e.at)
+        if s.start_time is None:
+            s.start_time = _copy(e.at)
+    if e.to_state == S.FAILED:
+        s.error = _copy(e.error)
+        s.error_code = e.error_code
+    if e.to_state == S.SUCCEEDED and e.HasField("result"):
+        s.result = _copy(e.result)
+
+
+def _add_running_time(s: OperationState, until: timestamp_pb2.Timestamp) -> None:
+    assert s.running_since is not None
+    spent = until.ToNanoseconds() - s.running_since.ToNanoseconds()
+    total = (s.execution_time.ToNanoseconds() if s.execution_time else 0) + max(spent, 0)
+    s.execution_time = duration_pb2.Duration()
+    s.execution_time.FromNanoseconds(total)
+    s.running_since = None
+
+
+def _resumed(s: OperationState, e: ev.OperationResumed) -> None:
+    s.execution_mode = e.execution_mode
+
+
+def _reset(s: OperationState, e: ev.OperationReset) -> None:
+    assert s.index is not None
+    s.run.reset_run(s.index, keep_blackboard=e.keep_blackboard)
+    s.started = None
+    s.error = None
+    s.error_code = 0
+    s.result = None
+    s.start_time = None
+    s.execution_time = None
+    s.running_since = None
+    s.execution_mode = ExecutionMode.EXECUTION_MODE_UNSPECIFIED
+
+
+def _deleted(s: OperationState, e: ev.OperationDeleted) -> None:
+    s.deleted = True
+
+
+_EVOLVERS = {
+    ev.OperationCreated: _created,
+    ev.OperationStarted: _started,
+    ev.OperationStateChanged: _state_changed,
+    ev.OperationResumed: _resumed,
+    ev.OperationReset: _reset,
+    ev.OperationDeleted: _deleted,
+}
+
+
+def evolve(s: OperationState, event: Message) -> None:
+    """Fold one event into the operation state (the stream version is the caller's)."""
+    if isinstance(event, ENGINE_EVENT_TYPES):
+        assert s.index is not None
+        apply(s.run, s.index, event)
+        return
+    handler = _EVOLVERS.get(type(event))
+    if handler is not None:
+        handler(s, event)  # type: ignore[operator]
+    # CommandRecorded changes no state: it is the audit trail.
+
+
+def fold(events: list[Message]) -> OperationState:
+    state = OperationState()
+    for event in events:
+        evolve(state, event)
+    state.version = len(events)
+    return state
+
+
+# -- decide -----------------------------------------------------------------------------------
+
+
+def transition(s: OperationState, to_state: int, at: timestamp_pb2.Timestamp, *,
+               reason: str = "") -> ev.OperationStateChanged:
+    """The event for a lifecycle edge; refuses an edge the table does not have."""
+    if not lifecycle.is_legal(s.state, to_state):
+        raise AssertionError(f"illegal transition {S.Name(s.state)} -> {S.Name(to_state)}")
+    return ev.OperationStateChanged(from_state=s.state, to_state=to_state, at=at, reason=reason)
+
+
+def require(s: OperationState, command: str) -> None:
+    allowed = lifecycle.ALLOWED[command]
+    if s.state not in allowed:
+        raise WrongStateError(s.name, s.state, command, sorted(allowed))
+
+
+def decide_create(name: str, tree: BehaviorTree, diagnostics: ExtendedStatus | None,
+                  at: timestamp_pb2.Timestamp) -> list[Message]:
+    created = ev.OperationCreated(name=name, behavior_tree=tree, at=at)
+    if diagnostics is not None:
+        created.diagnostics.CopyFrom(diagnostics)
+    return [created, ev.OperationStateChanged(from_state=S.UNSPECIFIED, to_state=S.ACCEPTED,
+                                              at=at)]
+
+
+def decide_start(s: OperationState, req: executive_service_pb2.StartOperationRequest,
+                 at: timestamp_pb2.Timestamp) -> list[Message]:
+    require(s, "StartOperation")
+    _check_start_options(s, req)
+    started = ev.OperationStarted(
+        execution_mode=req.execution_mode or ExecutionMode.EXECUTION_MODE_NORMAL,
+        simulation_mode=req.simulation_mode or SimulationMode.SIMULATION_MODE_REALITY,
+        scene_id=req.scene_id, at=at,
+    )
+    started.tracing_info.skill_trace_handling = req.skill_trace_handling
+    started.resources.update(req.resources)
+    return [started, transition(s, S.PREPARING, at)]
+
+
+def _check_start_options(s: OperationState, req: executive_service_pb2.StartOperationRequest
+                         ) -> None:
+    # The operator-controls issue implements these; until then they are refused clearly.
+    if req.execution_mode == ExecutionMode.EXECUTION_MODE_STEP_WISE:
+        raise InvalidRequestError("execution_mode STEP_WISE is not supported yet (operator "
+                                  "controls are not implemented in this version)")
+    if req.HasField("start_tree_id") or req.HasField("start_node_id"):
+        raise InvalidRequestError("start_tree_id/start_node_id are not supported yet (operator "
+                                  "controls are not implemented in this version)")
+    if req.recovery_nodes:
+        raise InvalidRequestError("recovery_nodes are not supported yet (crash recovery is not "
+                                  "implemented in this version)")
+    if req.HasField("parameters"):
+        raise InvalidRequestError("parameters: parameterised trees are not supported; the tree "
+                                  "takes no parameters")
+    if req.resources:
+        slots = ", ".join(sorted(req.resources))
+        raise InvalidRequestError(f"resources: the tree declares no resource slots ({slots})")
+
+
+def decide_suspend(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Message]:
+    require(s, "SuspendOperation")
+    return [transition(s, S.SUSPENDING, at, reason="SuspendOperation")]
+
+
+def decide_resume(s: OperationState, req: executive_service_pb2.ResumeOperationRequest,
+                  at: timestamp_pb2.Timestamp) -> list[Message]:
+    require(s, "ResumeOperation")
+    Mode = executive_service_pb2.ResumeOperationRequest.ResumeMode
+    if req.mode in (Mode.STEP, Mode.NEXT):
+        _step_outside_step_wise(s, req.mode)
+
+    mode = (ExecutionMode.EXECUTION_MODE_NORMAL if req.mode == Mode.CONTINUE
+            else s.execution_mode)
+    return [ev.OperationResumed(execution_mode=mode, at=at), *resume_events(s.run, at),
+            transition(s, S.RUNNING, at, reason="ResumeOperation")]
+
+
+def _step_outside_step_wise(s: OperationState, mode: int) -> None:
+    name = executive_service_pb2.ResumeOperationRequest.ResumeMode.Name(mode)
+    raise PreconditionError(f"operation {s.name} is not in step-wise mode; ResumeOperation with "
+                            f"{name} requires EXECUTION_MODE_STEP_WISE")
+
+
+def decide_cancel(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Message]:
+    require(s, "CancelOperation")
+    before = resume_events(s.run, at) if s.state == S.SUSPENDED else []
+    return [*before, transition(s, S.CANCELING, at, reason="CancelOperation")]
+
+
+def decide_reset(s: OperationState, keep_blackboard: bool, at: timestamp_pb2.Timestamp
+                 ) -> list[Message]:
+    require(s, "ResetOperation")
+    return [ev.OperationReset(keep_blackboard=keep_blackboard, at=at),
+            transition(s, S.ACCEPTED, at, reason="ResetOperation")]
+
+
+def decide_delete(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Message]:
+    require(s, "DeleteOperation")
+    return [ev.OperationDeleted(at=at)]
+
+
+def _copy(message: Message) -> Message:
+    out = type(message)()
+    out.CopyFrom(message)
+    return out

@@ -1,0 +1,175 @@
+"""The executive application: operations, blackboards and snapshots over one event log.
+
+Every method here is what one RPC does, minus the wire: the gRPC servicers decode a request,
+call one method and encode the answer. Commands are recorded in the log with their outcome and
+the caller (`Actor`), accepted or not; queries read committed state only.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import uuid
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from google.protobuf import any_pb2, timestamp_pb2
+from google.protobuf.message import Message
+
+from bt.load import TreeValidationError, load_tree
+from eventstore import ANY_VERSION, NO_STREAM, Recorder
+from executive import aggregate, codec
+from executive.aggregate import OperationState, fold, stream_name
+from executive.errors import (
+    ExecutiveError,
+    InvalidRequestError,
+    InvalidTreeError,
+    OperationNotFoundError,
+    PreconditionError,
+)
+from executive.operation import Decide, Operation
+from executive.snapshots import SnapshotBook
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import behavior_tree_pb2, run_metadata_pb2
+from skills import SkillRegistry
+
+S = run_metadata_pb2.RunMetadata.State
+Clock = Callable[[], timestamp_pb2.Timestamp]
+
+EXECUTIVE_STREAM = "executive"  # commands that concern no existing operation
+OPERATION_PREFIX = "operation-"
+
+
+def system_clock() -> timestamp_pb2.Timestamp:
+    now = timestamp_pb2.Timestamp()
+    now.GetCurrentTime()
+    return now
+
+
+@dataclass(frozen=True)
+class Actor:
+    """Who gave a command."""
+
+    peer: str = ""
+    metadata: dict[str, str] = field(default_factory=dict)
+
+    def record(self, command: str, request: Message | None) -> ev.CommandRecorded:
+        record = ev.CommandRecorded(command=command)
+        record.actor.peer = self.peer
+        record.actor.metadata.update(self.metadata)
+        if request is not None:
+            record.request.Pack(request)
+        return record
+
+
+@dataclass(frozen=True)
+class ExecutiveConfig:
+    max_operations: int = 1
+
+
+class Executive:
+    """All operations of one executive process."""
+
+    def __init__(self, store: Recorder, skills: SkillRegistry, *,
+                 config: ExecutiveConfig = ExecutiveConfig(), clock: Clock = system_clock,
+                 new_name: Callable[[], str] = lambda: str(uuid.uuid4())) -> None:
+        self.store = store
+        self.skills = skills
+        self.config = config
+        self._clock = clock
+        self._new_name = new_name
+        self._operations: dict[str, Operation] = {}
+        self._create_lock = asyncio.Lock()
+        self.snapshots = SnapshotBook(store, clock)
+
+    # -- start-up ------------------------------------------------------------------------------
+
+    async def start(self) -> None:
+        """Rebuild every operation from the log."""
+        for stream, _version in await self.store.list_streams():
+            if not stream.startswith(OPERATION_PREFIX):
+                continue
+            records = await self.store.read_stream(stream)
+            state = fold([codec.decode(r) for r in records])
+            state.version = len(records)
+            if state.exists:
+                self._operations[state.name] = self._operation(state)
+        await self.snapshots.load()
+
+    async def close(self) -> None:
+        await asyncio.gather(*(op.close() for op in self._operations.values()))
+
+    def _operation(self, state: OperationState) -> Operation:
+        return Operation(state, store=self.store, skills=self.skills, clock=self._clock)
+
+    # -- queries -------------------------------------------------------------------------------
+
+    def list(self) -> list[Operation]:
+        return list(self._operations.values())
+
+    def get(self, name: str) -> Operation:
+        op = self._operations.get(name)
+        if op is None:
+            raise OperationNotFoundError(name)
+        return op
+
+    # -- commands ------------------------------------------------------------------------------
+
+    async def create(self, tree: behavior_tree_pb2.BehaviorTree, actor: Actor,
+                     request: Message) -> Operation:
+        record = actor.record("CreateOperation", request)
+        async with self._create_lock:
+            try:
+                if len(self._operations) >= self.config.max_operations:
+                    existing = ", ".join(f"{op.name} ({S.Name(op.state.state)})"
+                                         for op in self._operations.values())
+                    raise PreconditionError(
+                        f"at most {self.config.max_operations} operation(s) may exist; delete "
+                        f"one first: {existing}")
+                loaded = self._load(tree)
+            except (PreconditionError, InvalidRequestError) as exc:
+                await self.record_rejection(record, exc)
+                raise
+            name = self._new_name()
+            now = self._clock()
+            record.at.CopyFrom(now)
+            record.accepted = True
+            record.operation_name = name
+            events = [record, *aggregate.decide_create(name, loaded, None, now)]
+            await self.store.append(stream_name(name), codec.encode_all(events), NO_STREAM)
+            state = fold(events)
+            state.version = len(events)
+            op = self._operation(state)
+            self._operations[name] = op
+            return op
+
+    def _load(self, tree: behavior_tree_pb2.BehaviorTree) -> behavior_tree_pb2.BehaviorTree:
+        try:
+            return load_tree(tree, skills=self.skills, new_tree_id=lambda: str(uuid.uuid4()))
+        except TreeValidationError as exc:
+            raise InvalidTreeError(str(exc), tree_id=exc.tree_id, node_id=exc.node_id) from exc
+
+    async def command(self, name: str, command: str, request: Message, actor: Actor,
+                      decide: Decide) -> Operation:
+        """Run a command on the named operation (recording it either way)."""
+        record = actor.record(command, request)
+        op = self._operations.get(name)
+        if op is None:
+            missing = OperationNotFoundError(name)
+            await self.record_rejection(record, missing)
+            raise missing
+        await op.execute(decide, record)
+        if op.state.deleted:
+            self._operations.pop(name, None)
+        return op
+
+    async def record_rejection(self, record: ev.CommandRecorded, exc: ExecutiveError) -> None:
+        """Log a command that concerns no existing operation, with why it was refused."""
+        record.at.CopyFrom(self._clock())
+        record.accepted = False
+        record.code = exc.grpc_code
+        record.reason = exc.message
+        await self.store.append(EXECUTIVE_STREAM, codec.encode_all([record]), ANY_VERSION)
+
+    async def start_operation(self, name: str, request: Message, actor: Actor) -> Operation:
+        return await self.command(name, "StartOperation", request, actor,
+                                  lambda s, now: aggregate.decide_start(s, request, now))

@@ -1,0 +1,77 @@
+"""Blackboard commands of the ExecutiveBlackboard service, as decide functions."""
+
+from __future__ import annotations
+
+from google.protobuf import any_pb2, timestamp_pb2
+from google.protobuf.message import Message
+
+from bt.state import PROCESS_SCOPE
+from executive.aggregate import OperationState
+from executive.errors import InvalidRequestError, OperationNotFoundError
+from executive_pb.executive.v1 import events_pb2 as ev
+
+
+class BlackboardKeyNotFoundError(OperationNotFoundError):
+    def __init__(self, operation: str, scope: str, key: str) -> None:
+        super(OperationNotFoundError, self).__init__(
+            f"operation {operation} has no blackboard value {key!r} in scope {scope!r}")
+
+
+def scope_of(scope: str | None) -> str:
+    """An unset or empty scope means the process tree's scope."""
+    return scope or PROCESS_SCOPE
+
+
+def lookup(s: OperationState, key: str, scope: str | None) -> any_pb2.Any:
+    values = s.run.blackboard.get(scope_of(scope), {})
+    if key not in values:
+        raise BlackboardKeyNotFoundError(s.name, scope_of(scope), key)
+    return values[key]
+
+
+def _counter_events(s: OperationState, key: str, value: any_pb2.Any) -> list[Message]:
+    """Writing a loop or retry counter key also moves that node's counter."""
+    from google.protobuf import wrappers_pb2
+
+    assert s.index is not None
+    out: list[Message] = []
+    for (tree_id, node_id), info in s.index.nodes.items():
+        node = info.node
+        keys = {node.loop.loop_counter_blackboard_key if info.kind == "loop" else "",
+                node.retry.retry_counter_blackboard_key if info.kind == "retry" else ""}
+        if key in keys - {""}:
+            number = wrappers_pb2.Int64Value()
+            if not value.Unpack(number):
+                raise InvalidRequestError(f"value: {key!r} is the counter of node "
+                                          f"{tree_id}:{node_id}; it takes an Int64Value")
+            out.append(ev.NodeCounterChanged(tree_id=tree_id, node_id=node_id,
+                                             value=number.value))
+    return out
+
+
+def decide_update(key: str, scope: str, value: any_pb2.Any):  # type: ignore[no-untyped-def]
+    if not key:
+        raise InvalidRequestError("value.key must not be empty")
+
+    def decide(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Message]:
+        return [ev.BlackboardValueSet(scope=scope_of(scope), key=key, value=value),
+                *_counter_events(s, key, value)]
+
+    return decide
+
+
+def decide_delete(key: str, scope: str):  # type: ignore[no-untyped-def]
+    def decide(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Message]:
+        lookup(s, key, scope)
+        return [ev.BlackboardValueDeleted(scope=scope_of(scope), key=key)]
+
+    return decide
+
+
+def decide_merge(values: list[ev.BlackboardValueSet]):  # type: ignore[no-untyped-def]
+    """Load a snapshot: keys in both are overwritten from the snapshot (MERGE)."""
+
+    def decide(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Message]:
+        return list(values)
+
+    return decide

@@ -1,0 +1,51 @@
+"""Operation events <-> log records: a message's name is its type, its bytes are the payload."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from google.protobuf import json_format, message_factory
+from google.protobuf.message import Message
+
+from eventstore import NewEvent, StoredEvent
+from executive_pb.executive.v1 import events_pb2
+
+_TYPES: dict[str, type[Message]] = {
+    name: message_factory.GetMessageClass(desc)
+    for name, desc in events_pb2.DESCRIPTOR.message_types_by_name.items()
+}
+
+
+class UnknownEventTypeError(ValueError):
+    pass
+
+
+def encode(event: Message) -> NewEvent:
+    return NewEvent(type=event.DESCRIPTOR.name,
+                    data=event.SerializeToString(deterministic=True))
+
+
+def encode_all(events: Iterable[Message]) -> list[NewEvent]:
+    return [encode(e) for e in events]
+
+
+def decode(record: StoredEvent) -> Message:
+    try:
+        cls = _TYPES[record.type]
+    except KeyError:
+        raise UnknownEventTypeError(
+            f"event {record.seq} has type {record.type!r}, which this executive does not know"
+        ) from None
+    return cls.FromString(record.data)
+
+
+def to_json_line(record: StoredEvent) -> dict[str, object]:
+    """The export form of one event (`executive log export`)."""
+    return {
+        "seq": record.seq,
+        "stream": record.stream,
+        "version": record.version,
+        "type": record.type,
+        "recorded_at": record.recorded_at.isoformat(),
+        "data": json_format.MessageToDict(decode(record)),
+    }

@@ -1,0 +1,306 @@
+"""One live operation: commands in, events appended, state folded, skills called.
+
+The `Operation` is the single writer of its stream. Under its lock it decides (a command, or the
+engine's next step), appends the events with the stream's expected version, and only then lets
+anything act on them: skills are started and cancelled after the events that decided it are
+durable. Readers get a view rendered from committed state only.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
+
+from google.protobuf import any_pb2, timestamp_pb2
+from google.protobuf.message import Message
+from google.rpc import code_pb2
+
+from bt.cel import CelError, compile_expression
+from bt.engine import Engine, TickOptions, suspend_events
+from bt.state import NodeState, SkillCall
+from bt.status import node_status
+from eventstore import Recorder
+from executive import codec
+from executive.aggregate import OperationState, evolve, stream_name, transition
+from executive.errors import ExecutiveError
+from executive.views import run_metadata
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import run_metadata_pb2
+from executive_pb.intrinsic.status import extended_status_pb2
+from skills import SkillCanceled, SkillContext, SkillError, SkillRegistry, skill_status
+
+if TYPE_CHECKING:
+    from executive.application import Clock
+
+S = run_metadata_pb2.RunMetadata.State
+Outcome = ev.SkillCallFinished
+ExtendedStatus = extended_status_pb2.ExtendedStatus
+Decide = Callable[[OperationState, timestamp_pb2.Timestamp], Sequence[Message]]
+
+log = logging.getLogger("executive.operation")
+
+SKILL_RAISED = 100
+SKILL_TIMED_OUT = 101
+
+
+class Operation:
+    """A live operation and the tasks running its skills."""
+
+    def __init__(self, state: OperationState, *, store: Recorder, skills: SkillRegistry,
+                 clock: Clock) -> None:
+        self.state = state
+        self._store = store
+        self._skills = skills
+        self._clock = clock
+        self._lock = asyncio.Lock()
+        self._changed = asyncio.Condition()
+        self._calls: dict[str, tuple[asyncio.Task[None], SkillContext]] = {}
+        self._view: run_metadata_pb2.RunMetadata | None = None
+        self._view_version = -1
+        self._deciding = False
+
+    @property
+    def name(self) -> str:
+        return self.state.name
+
+    # -- reading -------------------------------------------------------------------------------
+
+    def metadata(self) -> run_metadata_pb2.RunMetadata:
+        """The RunMetadata of the committed state (never of a step still being appended)."""
+        if not self._deciding and self._view_version != self.state.version:
+            self._view = run_metadata(self.state)
+            self._view_version = self.state.version
+        assert self._view is not None
+        return self._view
+
+    async def wait(self, predicate: Callable[[OperationState], bool], timeout: float) -> bool:
+        """Wait until `predicate(state)` holds for committed state, at most `timeout` s."""
+        async with self._changed:
+            try:
+                await asyncio.wait_for(
+                    self._changed.wait_for(lambda: predicate(self.state)), timeout)
+            except TimeoutError:
+                return False
+        return True
+
+    # -- commands ------------------------------------------------------------------------------
+
+    async def execute(self, decide: Decide, record: ev.CommandRecorded) -> None:
+        """Decide a command, append its events with the record of it, then act on them.
+
+        A rejected command is recorded with its reason and the error is re-raised.
+        """
+        async with self._lock:
+            now = self._clock()
+            record.at.CopyFrom(now)
+            record.operation_name = self.name
+            try:
+                events = list(decide(self.state, now))
+            except ExecutiveError as exc:
+                record.accepted = False
+                record.code = exc.grpc_code
+                record.reason = exc.message
+                await self._commit([record], applied=False)
+                raise
+            record.accepted = True
+            await self._commit([record, *events], applied=False)
+            await self._advance_locked()
+
+    async def record_only(self, record: ev.CommandRecorded) -> None:
+        async with self._lock:
+            record.at.CopyFrom(self._clock())
+            record.operation_name = self.name
+            await self._commit([record], applied=False)
+
+    async def advance(self) -> None:
+        """Let the engine move the tree on as far as it can, committing each step."""
+        async with self._lock:
+            await self._advance_locked()
+
+    async def close(self) -> None:
+        """Stop the skill tasks of this process (the log keeps their state)."""
+        tasks = [task for task, _ in self._calls.values()]
+        for task in tasks:
+            task.cancel()
+        await asyncio.gather(*tasks, return_exceptions=True)
+        self._calls.clear()
+
+    # -- the engine loop -----------------------------------------------------------------------
+
+    async def _advance_locked(self) -> None:
+        while True:
+            self.metadata()  # keep a view of committed state while the next step is decided
+            self._deciding = True
+            try:
+                events = self._step()
+                if events:
+                    await self._commit(events, applied=True)
+            finally:
+                self._deciding = False
+            if not events:
+                return
+            self._dispatch(events)
+
+    def _step(self) -> list[Message]:
+        """The next events of the run, already folded into `self.state` (see `_commit`)."""
+        s = self.state
+        if s.state not in (S.PREPARING, S.RUNNING, S.SUSPENDING, S.CANCELING):
+            return []
+        now = self._clock()
+        out: list[Message] = []
+
+        def emit(event: Message) -> None:
+            evolve(s, event)
+            out.append(event)
+
+        if s.state == S.PREPARING:
+            emit(transition(s, S.RUNNING, now, reason="tree bound"))
+        assert s.index is not None
+        opts = TickOptions(now=now, allow_start=s.state == S.RUNNING, cancel=s.state == S.CANCELING)
+        ticked = Engine(s.index, s.run).tick(s.root, opts)
+        out.extend(ticked)
+        root = s.run.nodes[s.root]
+        if root.state == NodeState.SUCCEEDED:
+            emit(self._success(now))
+        elif root.state == NodeState.FAILED:
+            emit(self._failure(now, root.status))
+        elif root.state == NodeState.CANCELED or (
+                s.state == S.CANCELING and root.state == NodeState.ACCEPTED):
+            emit(transition(s, S.CANCELED, now, reason="every running node has stopped"))
+        elif s.state == S.RUNNING and any(isinstance(e, ev.SuspendRequested) for e in ticked):
+            reason = next(e.reason for e in ticked if isinstance(e, ev.SuspendRequested))
+            emit(transition(s, S.SUSPENDING, now, reason=reason))
+        if s.state == S.SUSPENDING and not s.run.calls_in_flight():
+            for event in suspend_events(s.run, now):
+                emit(event)
+            emit(transition(s, S.SUSPENDED, now, reason="every running node has finished"))
+        return out
+
+    def _success(self, now: timestamp_pb2.Timestamp) -> Message:
+        s = self.state
+        event = transition(s, S.SUCCEEDED, now, reason="the tree succeeded")
+        expression = s.tree.return_value_expression
+        if expression:
+            try:
+                event.result.CopyFrom(
+                    compile_expression(expression).evaluate_any(s.run.scope()))
+            except CelError as exc:
+                status = node_status(f"return_value_expression failed: {exc}",
+                                     tree_id=s.tree.tree_id, node_id=s.root[1])
+                return self._failure(now, status)
+        return event
+
+    def _failure(self, now: timestamp_pb2.Timestamp, status: ExtendedStatus | None) -> Message:
+        event = transition(self.state, S.FAILED, now, reason="the tree failed")
+        if status is not None:
+            event.error.CopyFrom(status)
+        if not event.error.title:
+            event.error.title = f"operation {self.name} failed"
+        event.error.timestamp.CopyFrom(now)
+        timed_out = any(c.timed_out for c in self.state.run.calls.values())
+        event.error_code = code_pb2.DEADLINE_EXCEEDED if timed_out else code_pb2.UNKNOWN
+        return event
+
+    async def _commit(self, events: list[Message], *, applied: bool) -> None:
+        """Append `events` after the stream's current version; fold them unless `applied`.
+
+        Events of an engine step are folded while they are decided (the engine reads its own
+        effects), so the state runs ahead of the log until the append returns; if it fails,
+        the operation is rebuilt from the log, which is the truth.
+        """
+        base = self.state.version
+        try:
+            await self._store.append(stream_name(self.name), codec.encode_all(events), base)
+        except Exception:
+            if applied:
+                await self._rebuild()
+            raise
+        if not applied:
+            for event in events:
+                evolve(self.state, event)
+        self.state.version = base + len(events)
+        async with self._changed:
+            self._changed.notify_all()
+
+    async def _rebuild(self) -> None:
+        from executive.aggregate import fold
+
+        records = await self._store.read_stream(stream_name(self.name))
+        self.state = fold([codec.decode(r) for r in records])
+
+    # -- skills --------------------------------------------------------------------------------
+
+    def _dispatch(self, events: list[Message]) -> None:
+        """Act on committed events: start decided calls, pass on cancel requests."""
+        for event in events:
+            if isinstance(event, ev.SkillCallStarted):
+                self.start_call(self.state.run.calls[event.call_id])
+            elif isinstance(event, ev.SkillCallCancelRequested):
+                running = self._calls.get(event.call_id)
+                if running is not None:
+                    running[1].cancel_requested.set()
+
+    def start_call(self, call: SkillCall) -> None:
+        context = SkillContext(call_id=call.call_id, skill_id=call.skill_id)
+        if call.cancel_requested:
+            context.cancel_requested.set()
+        task = asyncio.create_task(self._run_call(call, context), name=f"{self.name}/{call.call_id}")
+        self._calls[call.call_id] = (task, context)
+
+    def resume_interrupted_calls(self) -> None:
+        """Start again every call the log shows in flight but no task of ours runs."""
+        for call in self.state.run.calls_in_flight():
+            if call.call_id not in self._calls:
+                self.start_call(call)
+
+    async def _run_call(self, call: SkillCall, context: SkillContext) -> None:
+        finished = await self._call_skill(call, context)
+        finished.call_id = call.call_id
+        async with self._lock:
+            finished.at.CopyFrom(self._clock())
+            self._calls.pop(call.call_id, None)
+            await self._commit([finished], applied=False)
+            await self._advance_locked()
+
+    async def _call_skill(self, call: SkillCall, context: SkillContext) -> ev.SkillCallFinished:
+        skill = self._skills.get(call.skill_id)
+        params = None
+        if skill.parameter_type is not None:
+            params = skill.parameter_type()
+            if call.parameters.type_url:
+                call.parameters.Unpack(params)
+        timeout = self._execute_timeout(call)
+        try:
+            result = await asyncio.wait_for(skill.execute(params, context), timeout)
+        except SkillCanceled:
+            return ev.SkillCallFinished(outcome=Outcome.OUTCOME_CANCELED)
+        except SkillError as exc:
+            return ev.SkillCallFinished(outcome=Outcome.OUTCOME_FAILED, status=exc.status)
+        except TimeoutError:
+            status = skill_status(f"skill {call.skill_id} timed out after {timeout} s",
+                                  code=SKILL_TIMED_OUT)
+            return ev.SkillCallFinished(outcome=Outcome.OUTCOME_FAILED, status=status,
+                                        timed_out=True)
+        except asyncio.CancelledError:
+            raise
+        except Exception as exc:  # a skill bug must fail its node, not the executive
+            log.exception("skill %s raised", call.skill_id)
+            status = skill_status(f"skill {call.skill_id} raised {type(exc).__name__}: {exc}",
+                                  code=SKILL_RAISED)
+            return ev.SkillCallFinished(outcome=Outcome.OUTCOME_FAILED, status=status)
+        finished = ev.SkillCallFinished(outcome=Outcome.OUTCOME_SUCCEEDED)
+        if result is not None:
+            packed = any_pb2.Any()
+            packed.Pack(result)
+            finished.result.CopyFrom(packed)
+        return finished
+
+    def _execute_timeout(self, call: SkillCall) -> float | None:
+        assert self.state.index is not None
+        node = self.state.index.info(call.key).node
+        options = node.task.call_behavior.skill_execution_options
+        if options.HasField("execute_timeout"):
+            return options.execute_timeout.ToTimedelta().total_seconds()
+        return None

@@ -1,0 +1,113 @@
+"""Running the executive: open the log, rebuild operations, serve gRPC; in the foreground or
+embedded in a background thread (for the CLI and tests)."""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import signal
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+import grpc
+
+from eventstore import open_sqlite
+from executive.application import Executive, ExecutiveConfig
+from executive.service.server import build_server
+from skills import SkillRegistry, builtin_skills
+
+log = logging.getLogger("executive")
+
+
+@dataclass(frozen=True)
+class ServeConfig:
+    db: Path = Path("executive.db")
+    listen: str = "127.0.0.1:50051"
+    max_operations: int = 1
+
+
+def default_skills() -> SkillRegistry:
+    return SkillRegistry(builtin_skills())
+
+
+@dataclass
+class RunningExecutive:
+    app: Executive
+    server: grpc.aio.Server
+    port: int
+    address: str
+
+    async def stop(self, grace: float = 1.0) -> None:
+        await self.server.stop(grace)
+        await self.app.close()
+        await self.app.store.close()
+
+
+async def start_executive(config: ServeConfig, skills: SkillRegistry | None = None
+                          ) -> RunningExecutive:
+    """Open (and upgrade) the log, rebuild every operation, start serving."""
+    store = await open_sqlite(config.db)
+    try:
+        app = Executive(store, skills or default_skills(),
+                        config=ExecutiveConfig(max_operations=config.max_operations))
+        await app.start()
+        server, port = await build_server(app, config.listen)
+        await server.start()
+    except BaseException:
+        await store.close()
+        raise
+    host = config.listen.rsplit(":", 1)[0]
+    return RunningExecutive(app, server, port, f"{host}:{port}")
+
+
+async def serve(config: ServeConfig) -> None:
+    """Serve until SIGINT or SIGTERM, then stop gracefully."""
+    running = await start_executive(config)
+    log.info("executive serving on %s (log %s)", running.address, config.db)
+    print(f"executive serving on {running.address} (log {config.db})", flush=True)
+    stop = asyncio.Event()
+    loop = asyncio.get_running_loop()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        with contextlib.suppress(NotImplementedError):
+            loop.add_signal_handler(sig, stop.set)
+    await stop.wait()
+    await running.stop()
+
+
+class EmbeddedExecutive:
+    """An executive on its own event loop in a daemon thread; `address` once started."""
+
+    def __init__(self, config: ServeConfig, skills: SkillRegistry | None = None) -> None:
+        self._config = config
+        self._skills = skills
+        self._loop = asyncio.new_event_loop()
+        self._thread = threading.Thread(target=self._loop.run_forever, daemon=True,
+                                        name="embedded-executive")
+        self._running: RunningExecutive | None = None
+
+    @property
+    def address(self) -> str:
+        assert self._running is not None
+        return self._running.address
+
+    def start(self) -> EmbeddedExecutive:
+        self._thread.start()
+        future = asyncio.run_coroutine_threadsafe(
+            start_executive(self._config, self._skills), self._loop)
+        self._running = future.result(timeout=60)
+        return self
+
+    def stop(self) -> None:
+        if self._running is not None:
+            asyncio.run_coroutine_threadsafe(self._running.stop(), self._loop).result(30)
+            self._running = None
+        self._loop.call_soon_threadsafe(self._loop.stop)
+        self._thread.join(timeout=10)
+
+    def __enter__(self) -> EmbeddedExecutive:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()

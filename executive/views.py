@@ -1,0 +1,111 @@
+"""What clients see of an operation: RunMetadata and google.longrunning.Operation, from state."""
+
+from __future__ import annotations
+
+from google.longrunning import operations_pb2
+from google.protobuf import any_pb2, field_mask_pb2
+from google.rpc import code_pb2, status_pb2
+
+from bt.render import render_tree
+from executive.aggregate import OperationState
+from executive.errors import InvalidRequestError
+from executive.lifecycle import TERMINAL
+from executive_pb.intrinsic.executive import (
+    behavior_tree_pb2,
+    executive_execution_mode_pb2,
+    run_metadata_pb2,
+    run_response_pb2,
+)
+
+S = run_metadata_pb2.RunMetadata.State
+RunMetadata = run_metadata_pb2.RunMetadata
+BehaviorTree = behavior_tree_pb2.BehaviorTree
+
+# RunMetadata.State → BehaviorTree.State (wire contract §5.2).
+TREE_STATE = {
+    S.ACCEPTED: BehaviorTree.ACCEPTED,
+    S.PREPARING: BehaviorTree.RUNNING,
+    S.RUNNING: BehaviorTree.RUNNING,
+    S.SUSPENDING: BehaviorTree.SUSPENDING,
+    S.SUSPENDED: BehaviorTree.SUSPENDED,
+    S.CANCELING: BehaviorTree.CANCELING,
+    S.SUCCEEDED: BehaviorTree.SUCCEEDED,
+    S.FAILED: BehaviorTree.FAILED,
+    S.CANCELED: BehaviorTree.CANCELED,
+}
+
+
+def run_metadata(s: OperationState) -> RunMetadata:
+    """The full RunMetadata of an operation (a pure function of its state)."""
+    tree_state = TREE_STATE[s.state]
+    md = RunMetadata(operation_state=s.state, behavior_tree_state=tree_state)
+    md.behavior_tree.CopyFrom(render_tree(s.tree, s.run, process_tree_state=tree_state))
+    if s.started is not None:
+        md.execution_mode = s.execution_mode
+        md.simulation_mode = s.started.simulation_mode
+        md.tracing_info.CopyFrom(s.started.tracing_info)
+        md.scene_id = s.started.scene_id
+        if s.started.HasField("start_tree_id"):
+            md.start_tree_id = s.started.start_tree_id
+            md.start_node_id = s.started.start_node_id
+    else:
+        md.execution_mode = executive_execution_mode_pb2.EXECUTION_MODE_UNSPECIFIED
+    if s.start_time is not None:
+        md.start_time.CopyFrom(s.start_time)
+    if s.execution_time is not None:
+        md.execution_time.CopyFrom(s.execution_time)
+    if s.diagnostics is not None:
+        md.diagnostics.CopyFrom(s.diagnostics)
+    return md
+
+
+def operation(s: OperationState, metadata: RunMetadata | None) -> operations_pb2.Operation:
+    """The long-running Operation; `metadata` None leaves `Operation.metadata` unset."""
+    op = operations_pb2.Operation(name=s.name, done=s.state in TERMINAL)
+    if metadata is not None:
+        op.metadata.Pack(metadata)
+    if s.state == S.SUCCEEDED:
+        response = run_response_pb2.RunResponse()
+        if s.result is not None:
+            response.result.CopyFrom(s.result)
+        op.response.Pack(response)
+    elif s.state == S.FAILED:
+        op.error.CopyFrom(failure_status(s))
+    elif s.state == S.CANCELED:
+        op.error.CopyFrom(status_pb2.Status(code=code_pb2.CANCELLED,
+                                            message=f"operation {s.name} was canceled"))
+    return op
+
+
+def failure_status(s: OperationState) -> status_pb2.Status:
+    error = s.error
+    title = error.title if error is not None and error.title else f"operation {s.name} failed"
+    status = status_pb2.Status(code=s.error_code or code_pb2.UNKNOWN, message=title)
+    if error is not None:
+        detail = any_pb2.Any()
+        detail.Pack(error)
+        status.details.append(detail)
+    return status
+
+
+def state_only(metadata: RunMetadata) -> RunMetadata:
+    """VIEW_STATE_ONLY: the metadata without the runnable."""
+    out = RunMetadata()
+    out.CopyFrom(metadata)
+    out.ClearField("behavior_tree")
+    return out
+
+
+def masked(metadata: RunMetadata, mask: field_mask_pb2.FieldMask) -> RunMetadata | None:
+    """The metadata with only the masked fields; None for an empty mask (no metadata at all)."""
+    if not mask.paths:
+        return None
+    if not mask.IsValidForDescriptor(RunMetadata.DESCRIPTOR):
+        bad = [p for p in mask.paths
+               if not field_mask_pb2.FieldMask(paths=[p]).IsValidForDescriptor(
+                   RunMetadata.DESCRIPTOR)]
+        raise InvalidRequestError(f"metadata_fieldmask: invalid path(s) for RunMetadata: "
+                                  f"{', '.join(bad)}")
+    out = RunMetadata()
+    mask.MergeMessage(metadata, out)
+    return out

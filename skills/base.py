@@ -1,0 +1,100 @@
+"""The skill interface: what the executive calls when a task node runs.
+
+A skill is a class with a stable id, typed parameter and result messages, and an async
+`execute`. Cancellation is cooperative: the executive sets `SkillContext.cancel_requested`, and
+the skill stops at its next opportunity by raising `SkillCanceled` (waiting through
+`context.sleep` does this for it). Failures are `SkillError`s carrying an ExtendedStatus.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+from abc import ABC, abstractmethod
+from collections.abc import Awaitable, Callable
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+from google.protobuf.message import Message
+
+from executive_pb.intrinsic.status import extended_status_pb2
+
+ExtendedStatus = extended_status_pb2.ExtendedStatus
+
+COMPONENT = "executive.skills"
+
+
+class SkillError(Exception):
+    """The skill failed; `status` says why (title, codes, user report)."""
+
+    def __init__(self, status: ExtendedStatus) -> None:
+        super().__init__(status.title)
+        self.status = status
+
+
+class SkillCanceled(Exception):
+    """The skill stopped because cancellation was requested."""
+
+
+def skill_status(title: str, *, code: int, message: str = "", component: str = COMPONENT
+                 ) -> ExtendedStatus:
+    """An error status as skills report it."""
+    status = ExtendedStatus(title=title, severity=ExtendedStatus.ERROR)
+    status.status_code.component = component
+    status.status_code.code = code
+    if message:
+        status.user_report.message = message
+    return status
+
+
+@dataclass
+class SkillContext:
+    """What a running skill may use; given by the executive, one per call."""
+
+    call_id: str
+    skill_id: str
+    cancel_requested: asyncio.Event = field(default_factory=asyncio.Event)
+    logger: logging.Logger = field(default_factory=lambda: logging.getLogger("executive.skills"))
+    # Waiting goes through the context so a caller can substitute its clock.
+    sleep_fn: Callable[[float], Awaitable[None]] = asyncio.sleep
+
+    async def sleep(self, seconds: float) -> None:
+        """Wait `seconds`, or raise SkillCanceled as soon as cancellation is requested."""
+        waiter = asyncio.ensure_future(self.cancel_requested.wait())
+        timer = asyncio.ensure_future(self.sleep_fn(seconds))
+        try:
+            await asyncio.wait({waiter, timer}, return_when=asyncio.FIRST_COMPLETED)
+        finally:
+            waiter.cancel()
+            timer.cancel()
+        self.raise_if_canceled()
+
+    def raise_if_canceled(self) -> None:
+        if self.cancel_requested.is_set():
+            raise SkillCanceled(f"{self.skill_id} ({self.call_id}) canceled")
+
+
+class Skill(ABC):
+    """A skill: id, parameter and result types, and how to execute it."""
+
+    id: ClassVar[str]
+    description: ClassVar[str] = ""
+    parameter_type: ClassVar[type[Message] | None] = None
+    return_type: ClassVar[type[Message] | None] = None
+    # Whether running the skill again after an interruption is safe (at-least-once recovery).
+    safely_repeatable: ClassVar[bool] = True
+
+    @abstractmethod
+    async def execute(self, parameters: Message | None, context: SkillContext) -> Message | None:
+        """Run the skill to completion.
+
+        Returns:
+            The result message (of `return_type`), or None.
+        Raises:
+            SkillError: the skill failed.
+            SkillCanceled: the skill stopped on request.
+        """
+
+    async def preview(self, parameters: Message | None, context: SkillContext) -> Message | None:
+        """Execute without effect on the real world; by default the same as `execute`."""
+        return await self.execute(parameters, context)
