@@ -13,14 +13,17 @@ Only the type checker resolves qualified enum constants
 fails on them. When an unchecked evaluation fails, the expression is type-checked once in an
 environment that declares the present blackboard keys as ``dyn``, and the checked program is
 used from then on for that set of keys. Unknown identifiers and type errors therefore surface as
-:class:`CelEvaluationError` when the expression is evaluated.
+:class:`CelEvaluationError` when the expression is evaluated. Besides the standard functions
+(``getSeconds()``, ``getMilliseconds()``, ``size``, macros, ...) the environment has the
+standard extension libraries: strings, math, lists, optional, encoders and ``cel.bind``.
 
-Cost, measured on the development machine (Python 3.11, cel-expr-python 0.1.4): about 6 µs per
-``evaluate_bool`` of ``counter < 5`` with ``counter`` an ``Int64Value`` on a 50-key blackboard,
-about 9 µs for ``status.title == 'x'`` over a packed ``ExtendedStatus`` (the binding copies
-messages, so big messages cost more), of which the bare binding call is about 4 µs. Compiling
-(parsing) takes about 10 µs; the first fallback to the type checker for a new set of keys
-takes about 0.6 ms and 130 kB for its environment.
+Cost, measured on the development machine (2 cores, Python 3.11, cel-expr-python 0.1.4): about
+7.5 µs per ``evaluate_bool`` of ``counter < 5`` (``counter`` an ``Int64Value``, 50 keys on the
+blackboard) or of ``status.title == 'x'`` over a small packed ``ExtendedStatus``, and about
+10 µs per ``evaluate_any`` of ``counter + 1``. Of that, the binding's own ``eval`` takes 2.5 µs
+and unpacking a value about 1 µs; the binding copies messages, so big messages cost more (about
+20 µs for a 5 kB message). Parsing takes about 7 µs (cached afterwards); the first fallback to
+the type checker for a new set of keys takes about 0.6 ms and 130 kB for its environment.
 """
 
 from __future__ import annotations
@@ -93,7 +96,7 @@ class CelProgram:
         source: The expression text.
     """
 
-    __slots__ = ("_checked", "_env", "_identifiers", "_pool", "_unchecked", "source")
+    __slots__ = ("_checked", "_identifiers", "_pool", "_unchecked", "source")
 
     def __init__(self, source: str, pool: descriptor_pool.DescriptorPool) -> None:
         """Parses ``source``; use :func:`compile_expression`, which caches programs.

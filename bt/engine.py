@@ -476,9 +476,9 @@ class Engine:
         elif call.outcome == Outcome.OUTCOME_CANCELED:
             self._finish(info.key, NodeState.CANCELED)
         else:
-            self._fail(info.key, call.status or st.node_status(
-                f"skill {call.skill_id} failed", tree_id=info.key[0], node_id=info.key[1],
-                code=st.SKILL_FAILED))
+            self._fail(info.key, _pointing_at(info, call.status) if call.status else
+                       st.node_status(f"skill {call.skill_id} failed", tree_id=info.key[0],
+                                      node_id=info.key[1], code=st.SKILL_FAILED))
 
     def _start_call(self, info: NodeInfo) -> None:
         behavior = info.node.task.call_behavior
@@ -671,6 +671,16 @@ class Engine:
         node = info.node
         label = f"{node.name!r} " if node.name else ""
         return f"{label}({info.key[0]}:{info.key[1]})"
+
+
+def _pointing_at(info: NodeInfo, status: ExtendedStatus) -> ExtendedStatus:
+    """A skill's status, related to the task node that called it (unless it says otherwise)."""
+    out = ExtendedStatus()
+    out.CopyFrom(status)
+    if not out.HasField("related_to"):
+        out.related_to.behavior_tree_node.tree_id = info.key[0]
+        out.related_to.behavior_tree_node.node_id = info.key[1]
+    return out
 
 
 def _pack(message: Message) -> any_pb2.Any:

@@ -28,18 +28,20 @@ from __future__ import annotations
 
 import functools
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Final
+from typing import Any, Final, cast
 
+from executive_pb.intrinsic.executive import any_list_pb2
 from google.protobuf import any_pb2, descriptor, descriptor_pool, message_factory
+from google.protobuf.descriptor import FieldDescriptor
 from google.protobuf.message import Message
 
 from bt import values
 
 __all__ = ["PathElement", "PathError", "apply_assignments", "assign", "parse_path"]
 
-_FD = descriptor.FieldDescriptor
+_FD = FieldDescriptor  # short name for the CPPTYPE_*/TYPE_* constants
 _ELEMENT: Final = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+|\*)\])?")
 # FieldDescriptor.TYPE_INT32 -> "int32", ... for error messages.
 _TYPE_NAMES: Final = {
@@ -181,7 +183,7 @@ def _parse_element(path: str, text: str) -> PathElement:
     return PathElement(name, None if index is None else int(index))
 
 
-def _field(message: Message, element: PathElement, path: str) -> _FD:
+def _field(message: Message, element: PathElement, path: str) -> FieldDescriptor:
     """Looks up the element's field, rejecting unknown and map fields."""
     message_type = message.DESCRIPTOR
     field = message_type.fields_by_name.get(element.field)
@@ -226,7 +228,11 @@ def _write(message: Message, element: PathElement, value: object, context: _Cont
 
 
 def _write_repeated(
-    container: object, field: _FD, element: PathElement, value: object, context: _Context
+    container: Any,
+    field: FieldDescriptor,
+    element: PathElement,
+    value: object,
+    context: _Context,
 ) -> None:
     if element.append:
         _extend(container, field, [_coerce(value, field, context)])
@@ -234,33 +240,35 @@ def _write_repeated(
         _check_index(container, element.index, field, context.path)
         item = _coerce(value, field, context)
         if field.message_type is None:
-            container[element.index] = item  # type: ignore[index]
+            container[element.index] = item
         else:
-            container[element.index].CopyFrom(item)  # type: ignore[index]
+            container[element.index].CopyFrom(item)
     else:
         items = [_coerce(item, field, context) for item in _as_sequence(value, field, context)]
-        del container[:]  # type: ignore[attr-defined]
+        del container[:]
         _extend(container, field, items)
 
 
-def _extend(container: object, field: _FD, items: list[object]) -> None:
+def _extend(container: Any, field: FieldDescriptor, items: list[object]) -> None:
     if field.message_type is None:
-        container.extend(items)  # type: ignore[attr-defined]
+        container.extend(items)
     else:
         for item in items:
-            container.add().CopyFrom(item)  # type: ignore[attr-defined]
+            container.add().CopyFrom(item)
 
 
-def _as_sequence(value: object, field: _FD, context: _Context) -> Sequence[object]:
+def _as_sequence(value: object, field: FieldDescriptor, context: _Context) -> Sequence[object]:
     """The items a whole repeated field is set to: a list, tuple or ``AnyList``."""
     if isinstance(value, list | tuple):
         return value
-    if isinstance(value, Message) and value.DESCRIPTOR.full_name == values.ANY_LIST:
-        return list(value.items)  # type: ignore[attr-defined]
+    if isinstance(value, any_list_pb2.AnyList):
+        return list(value.items)
     raise _mismatch(value, field, context, expected="a list")
 
 
-def _check_index(container: Sequence[object], index: int, field: _FD, path: str) -> None:
+def _check_index(
+    container: Sequence[object], index: int, field: FieldDescriptor, path: str
+) -> None:
     if index >= len(container):
         raise PathError(
             f"parameter path {path!r}: index {index} is out of range for {field.full_name}, "
@@ -268,14 +276,14 @@ def _check_index(container: Sequence[object], index: int, field: _FD, path: str)
         )
 
 
-def _coerce(value: object, field: _FD, context: _Context) -> object:
+def _coerce(value: object, field: FieldDescriptor, context: _Context) -> object:
     """Converts one element (or a singular value) to what ``field`` stores."""
     if field.message_type is not None:
         return _coerce_message(value, field, context)
     return _coerce_scalar(value, field, context)
 
 
-def _coerce_scalar(value: object, field: _FD, context: _Context) -> object:
+def _coerce_scalar(value: object, field: FieldDescriptor, context: _Context) -> object:
     value = _unwrap(value, context)
     if field.cpp_type == _FD.CPPTYPE_ENUM:
         return _coerce_enum(value, field, context)
@@ -288,13 +296,13 @@ def _coerce_scalar(value: object, field: _FD, context: _Context) -> object:
     if not isinstance(value, accepted) or (isinstance(value, bool) and bool not in accepted):
         raise _mismatch(value, field, context)
     if field.cpp_type in _INT_RANGES:
-        _check_range(value, field, context)  # type: ignore[arg-type]
+        _check_range(cast(int, value), field, context)
     if field.cpp_type in (_FD.CPPTYPE_FLOAT, _FD.CPPTYPE_DOUBLE):
-        return float(value)  # type: ignore[arg-type]
+        return float(cast(float, value))
     return value
 
 
-def _coerce_enum(value: object, field: _FD, context: _Context) -> int:
+def _coerce_enum(value: object, field: FieldDescriptor, context: _Context) -> int:
     enum_type = field.enum_type
     if isinstance(value, str):
         enum_value = enum_type.values_by_name.get(value)
@@ -317,7 +325,7 @@ def _coerce_enum(value: object, field: _FD, context: _Context) -> int:
     return value
 
 
-def _check_range(value: int, field: _FD, context: _Context) -> None:
+def _check_range(value: int, field: FieldDescriptor, context: _Context) -> None:
     low, high = _INT_RANGES[field.cpp_type]
     if not low <= value <= high:
         raise PathError(
@@ -331,11 +339,12 @@ def _unwrap(value: object, context: _Context) -> object:
     if isinstance(value, any_pb2.Any) and values.type_name(value.type_url) in _WRAPPERS:
         value = values.unpack(value, pool=context.pool)
     if isinstance(value, Message) and value.DESCRIPTOR.full_name in _WRAPPERS:
-        return value.value  # type: ignore[attr-defined]
+        wrapper: Any = value  # the wrapper classes share no typed base
+        return wrapper.value
     return value
 
 
-def _coerce_message(value: object, field: _FD, context: _Context) -> Message:
+def _coerce_message(value: object, field: FieldDescriptor, context: _Context) -> Message:
     """Returns a message of the field's type built from ``value``."""
     target = field.message_type
     name = target.full_name
@@ -346,8 +355,8 @@ def _coerce_message(value: object, field: _FD, context: _Context) -> Message:
     if isinstance(value, any_pb2.Any) and values.type_name(value.type_url) == name:
         return _parse(target, value.value)
     if name in _WRAPPERS:
-        wrapper = _new(target)
-        wrapper.value = _coerce_scalar(value, target.fields_by_name["value"], context)  # type: ignore[attr-defined]
+        wrapper: Any = _new(target)
+        wrapper.value = _coerce_scalar(value, target.fields_by_name["value"], context)
         return wrapper
     if name in _JSON_TYPES:
         return _json_message(value, field, context)
@@ -359,7 +368,7 @@ def _same_type(value: Message, target: descriptor.Descriptor) -> Message:
     return value if value.DESCRIPTOR is target else _parse(target, value.SerializeToString())
 
 
-def _pack(value: object, field: _FD, context: _Context) -> Message:
+def _pack(value: object, field: FieldDescriptor, context: _Context) -> Message:
     try:
         return values.to_any(value)
     except values.ConversionError as error:
@@ -368,10 +377,10 @@ def _pack(value: object, field: _FD, context: _Context) -> Message:
         ) from error
 
 
-def _json_message(value: object, field: _FD, context: _Context) -> Message:
+def _json_message(value: object, field: FieldDescriptor, context: _Context) -> Message:
     """Builds a ``Struct``, ``ListValue`` or ``Value`` from a JSON-like value."""
     member = _JSON_TYPES[field.message_type.full_name]
-    if (member == "struct_value" and not isinstance(value, dict)) or (
+    if (member == "struct_value" and not isinstance(value, Mapping)) or (
         member == "list_value" and not isinstance(value, list | tuple)
     ):
         raise _mismatch(value, field, context)
@@ -384,9 +393,12 @@ def _json_message(value: object, field: _FD, context: _Context) -> Message:
     return getattr(json_value, member) if member else json_value
 
 
-def _converted_message(value: object, field: _FD, context: _Context) -> Message:
-    """Accepts a value whose natural protobuf form is the field's type (``timedelta`` for a
-    ``Duration``, a list for an ``AnyList``, ...)."""
+def _converted_message(value: object, field: FieldDescriptor, context: _Context) -> Message:
+    """Accepts a value whose :func:`bt.values.to_message` form has the field's type.
+
+    That covers ``timedelta`` for ``Duration``, ``datetime`` for ``Timestamp`` and a list for
+    ``AnyList``.
+    """
     try:
         converted = values.to_message(value)
     except values.ConversionError:
@@ -406,17 +418,17 @@ def _parse(message_type: descriptor.Descriptor, data: bytes) -> Message:
     return message
 
 
-def _is_map(field: _FD) -> bool:
+def _is_map(field: FieldDescriptor) -> bool:
     return field.message_type is not None and field.message_type.GetOptions().map_entry
 
 
-def _type_label(field: _FD) -> str:
+def _type_label(field: FieldDescriptor) -> str:
     """The field's declared type, e.g. ``repeated intrinsic_proto.status.ExtendedStatus``."""
     base = _element_label(field)
     return f"repeated {base}" if field.is_repeated else base
 
 
-def _element_label(field: _FD) -> str:
+def _element_label(field: FieldDescriptor) -> str:
     if field.message_type is not None:
         return field.message_type.full_name
     if field.enum_type is not None:
@@ -430,7 +442,9 @@ def _value_label(value: object) -> str:
     return f"{type(value).__name__} {value!r:.60}"
 
 
-def _mismatch(value: object, field: _FD, context: _Context, *, expected: str = "") -> PathError:
+def _mismatch(
+    value: object, field: FieldDescriptor, context: _Context, *, expected: str = ""
+) -> PathError:
     """The error for a value that does not fit (one element of) ``field``."""
     return PathError(
         f"parameter path {context.path!r}: cannot assign {_value_label(value)} to field "

@@ -51,7 +51,7 @@ import base64
 import datetime
 import functools
 from collections.abc import Iterator, Mapping
-from typing import Final
+from typing import Any, Final, cast
 
 from cel_expr_python import cel
 from executive_pb.intrinsic.executive import any_list_pb2
@@ -191,6 +191,25 @@ def to_any(value: object) -> any_pb2.Any:
     return packed
 
 
+def to_message(value: object) -> Message:
+    """Converts a CEL result into the message :func:`to_any` would pack (see the module table).
+
+    Raises:
+        ConversionError: The value (or a nested one) has no protobuf representation.
+    """
+    if isinstance(value, Message):
+        return value
+    if value is None:
+        return to_json_value(None)
+    if isinstance(value, Mapping):
+        return _to_struct(value)
+    if isinstance(value, list | tuple):
+        return any_list_pb2.AnyList(items=[to_any(item) for item in value])
+    if isinstance(value, cel.Type):
+        return wrappers_pb2.StringValue(value=value.name())
+    return _scalar_to_message(value)
+
+
 def to_json_value(value: object) -> struct_pb2.Value:
     """Converts a value into a ``google.protobuf.Value`` following the proto3 JSON mapping.
 
@@ -223,9 +242,9 @@ def to_json_value(value: object) -> struct_pb2.Value:
 def _message_to_cel(message: Message, pool: descriptor_pool.DescriptorPool | None) -> object:
     name = message.DESCRIPTOR.full_name
     if name == ANY_LIST:
-        return [to_cel(item, pool=pool) for item in message.items]  # type: ignore[attr-defined]
+        return [to_cel(item, pool=pool) for item in cast(any_list_pb2.AnyList, message).items]
     if name == ANY:
-        return to_cel(message, pool=pool)  # type: ignore[arg-type]
+        return to_cel(cast(any_pb2.Any, message), pool=pool)
     if _contains_any(message.DESCRIPTOR):
         _canonicalize_any_fields(message)
     return message
@@ -266,43 +285,24 @@ def _canonicalize_any_fields(message: Message) -> None:
         ):
             continue
         for item in _field_messages(field, value):
-            if item.DESCRIPTOR.full_name == ANY:
-                item.type_url = _CANONICAL_PREFIX + type_name(item.type_url)  # type: ignore[attr-defined]
+            if isinstance(item, any_pb2.Any):
+                item.type_url = _CANONICAL_PREFIX + type_name(item.type_url)
             else:
                 _canonicalize_any_fields(item)
 
 
-def _field_messages(field: descriptor.FieldDescriptor, value: object) -> Iterator[Message]:
+def _field_messages(field: descriptor.FieldDescriptor, value: Any) -> Iterator[Message]:
     """Yields the messages a set message-typed field holds (one, repeated or map values)."""
     if field.message_type.GetOptions().map_entry:
         if field.message_type.fields_by_name["value"].message_type is not None:
-            yield from value.values()  # type: ignore[attr-defined]
+            yield from value.values()
     elif field.is_repeated:
-        yield from value  # type: ignore[misc]
+        yield from value
     else:
-        yield value  # type: ignore[misc]
+        yield value
 
 
-def to_message(value: object) -> Message:
-    """Converts a CEL result into the message :func:`to_any` would pack (see the module table).
-
-    Raises:
-        ConversionError: The value (or a nested one) has no protobuf representation.
-    """
-    if isinstance(value, Message):
-        return value
-    if value is None:
-        return to_json_value(None)
-    if isinstance(value, Mapping):
-        return _to_struct(value)
-    if isinstance(value, list | tuple):
-        return any_list_pb2.AnyList(items=[to_any(item) for item in value])
-    if isinstance(value, cel.Type):
-        return wrappers_pb2.StringValue(value=value.name())
-    return _scalarto_message(value)
-
-
-def _scalarto_message(value: object) -> Message:
+def _scalar_to_message(value: object) -> Message:
     if isinstance(value, bool):
         return wrappers_pb2.BoolValue(value=value)
     if isinstance(value, Uint):
@@ -317,10 +317,10 @@ def _scalarto_message(value: object) -> Message:
         return wrappers_pb2.StringValue(value=value)
     if isinstance(value, bytes | bytearray):
         return wrappers_pb2.BytesValue(value=bytes(value))
-    return _timeto_message(value)
+    return _time_to_message(value)
 
 
-def _timeto_message(value: object) -> Message:
+def _time_to_message(value: object) -> Message:
     if isinstance(value, datetime.timedelta):
         duration = duration_pb2.Duration()
         duration.FromTimedelta(value)

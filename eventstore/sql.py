@@ -196,7 +196,7 @@ class SQLRecorder:
         try:
             with translate_errors("read"):
                 async with self._read_engine.connect() as connection:
-                    return list((await connection.execute(query)).tuples())
+                    return [tuple(row) for row in await connection.execute(query)]
         finally:
             self._reads_in_flight -= 1
             if not self._reads_in_flight:

@@ -273,7 +273,7 @@ class GroupCommitWriter:
                 .where(events.c.stream.in_(chunk))
                 .group_by(events.c.stream)
             )
-            found = dict((await connection.execute(query)).tuples().all())
+            found = {row[0]: row[1] for row in await connection.execute(query)}
             for stream in chunk:
                 versions[stream] = found.get(stream, 0)
 

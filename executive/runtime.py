@@ -105,6 +105,7 @@ class EmbeddedExecutive:
             self._running = None
         self._loop.call_soon_threadsafe(self._loop.stop)
         self._thread.join(timeout=10)
+        self._loop.close()
 
     def __enter__(self) -> EmbeddedExecutive:
         return self.start()

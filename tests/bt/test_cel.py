@@ -1,4 +1,4 @@
-"""CEL over the blackboard: packed values as identifiers, results back into Any (bt.cel, bt.values)."""
+"""CEL over the blackboard: packed values in, results out as Any (bt.cel, bt.values)."""
 
 from __future__ import annotations
 
@@ -6,6 +6,8 @@ import datetime
 import math
 
 import pytest
+from executive_pb.intrinsic.executive import any_list_pb2, behavior_call_pb2
+from executive_pb.intrinsic.status import extended_status_pb2
 from google.protobuf import (
     any_pb2,
     descriptor_pb2,
@@ -22,8 +24,6 @@ from hypothesis import strategies as st
 
 from bt import values
 from bt.cel import CelCompileError, CelEvaluationError, compile_expression
-from executive_pb.intrinsic.executive import any_list_pb2, behavior_call_pb2
-from executive_pb.intrinsic.status import extended_status_pb2
 
 ExtendedStatus = extended_status_pb2.ExtendedStatus
 SKILL_PREFIX = "type.intrinsic.ai/skills/"
@@ -265,7 +265,7 @@ def test_unresolvable_blackboard_value() -> None:
     with pytest.raises(values.UnresolvableTypeError) as raised:
         values.to_cel(odd)
     assert raised.value.type_url == odd.type_url
-    with pytest.raises(CelEvaluationError, match="blackboard key 'odd'.*foo.Bar") as wrapped:
+    with pytest.raises(CelEvaluationError, match=r"blackboard key 'odd'.*foo.Bar") as wrapped:
         evaluate("odd == 1", odd=odd)
     assert isinstance(wrapped.value.__cause__, values.UnresolvableTypeError)
 
@@ -274,9 +274,7 @@ def test_unresolvable_blackboard_value() -> None:
     ("source", "label"),
     [("1 + 1", "int"), ("'yes'", "string"), ("[true]", "list"), ("status", "ExtendedStatus")],
 )
-def test_evaluate_bool_rejects_other_results(
-    status: any_pb2.Any, source: str, label: str
-) -> None:
+def test_evaluate_bool_rejects_other_results(status: any_pb2.Any, source: str, label: str) -> None:
     with pytest.raises(CelEvaluationError, match=f"returned .*{label}.*, expected bool"):
         compile_expression(source).evaluate_bool({"status": status})
 
@@ -303,9 +301,13 @@ def test_evaluate_any_packs_results(status: any_pb2.Any) -> None:
     assert result("duration('1.5s')") == duration_pb2.Duration(seconds=1, nanos=500_000_000)
     assert result("null") == struct_pb2.Value(null_value=struct_pb2.NULL_VALUE)
     assert result("{'a': [1, 'x']}") == struct_pb2.Struct(
-        fields={"a": struct_pb2.Value(list_value=struct_pb2.ListValue(values=[
-            struct_pb2.Value(number_value=1), struct_pb2.Value(string_value="x")
-        ]))}
+        fields={
+            "a": struct_pb2.Value(
+                list_value=struct_pb2.ListValue(
+                    values=[struct_pb2.Value(number_value=1), struct_pb2.Value(string_value="x")]
+                )
+            )
+        }
     )
     packed_list = result("[counter, status.context[0]]")
     assert isinstance(packed_list, any_list_pb2.AnyList)
@@ -378,4 +380,3 @@ def test_timestamps_round_trip(value: datetime.datetime) -> None:
 def test_nan_round_trips() -> None:
     result = compile_expression("x").evaluate({"x": values.to_any(math.nan)})
     assert isinstance(result, float) and math.isnan(result)
-

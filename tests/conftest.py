@@ -1,0 +1,87 @@
+"""Shared fixtures: a real executive on 127.0.0.1 with a real SQLite log in tmp_path."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from google.protobuf import duration_pb2, text_format, wrappers_pb2
+
+from executive.client import ExecutiveClient
+from executive.runtime import EmbeddedExecutive, ServeConfig
+from executive_pb.intrinsic.executive import behavior_tree_pb2
+
+BehaviorTree = behavior_tree_pb2.BehaviorTree
+
+
+class Cell:
+    """A running executive and a client for it; `restart()` kills nothing but the process
+    state: it stops the server and starts a new one on the same log."""
+
+    def __init__(self, db: Path, max_operations: int = 1) -> None:
+        self.db = db
+        self.max_operations = max_operations
+        self.embedded = EmbeddedExecutive(self._config()).start()
+        self.client = ExecutiveClient(self.embedded.address)
+
+    def _config(self) -> ServeConfig:
+        return ServeConfig(db=self.db, listen="127.0.0.1:0", max_operations=self.max_operations)
+
+    @property
+    def app(self):  # the application inside the server, for white-box checks
+        return self.embedded._running.app  # type: ignore[union-attr]
+
+    def restart(self) -> None:
+        self.client.close()
+        self.embedded.stop()
+        self.embedded = EmbeddedExecutive(self._config()).start()
+        self.client = ExecutiveClient(self.embedded.address)
+
+    def close(self) -> None:
+        self.client.close()
+        self.embedded.stop()
+
+
+@pytest.fixture
+def cell(tmp_path: Path) -> Iterator[Cell]:
+    c = Cell(tmp_path / "executive.db")
+    yield c
+    c.close()
+
+
+def tree(text: str) -> BehaviorTree:
+    """A BehaviorTree from text format."""
+    return text_format.Parse(text, BehaviorTree())
+
+
+def task(skill: str, *, params: str = "", name: str = "", extra: str = "") -> str:
+    """Text of a task node calling `skill`, with parameters in text format."""
+    p = f"parameters {{ {params} }}" if params else ""
+    label = f'name: "{name}"' if name else ""
+    return f'{{ {label} task {{ call_behavior {{ skill_id: "{skill}" {p} {extra} }} }} }}'
+
+
+def wait(seconds: float, name: str = "") -> str:
+    d = duration_pb2.Duration()
+    d.FromNanoseconds(int(seconds * 1e9))
+    return task("executive.wait", name=name, params=(
+        "[type.googleapis.com/google.protobuf.Duration] "
+        f"{{ seconds: {d.seconds} nanos: {d.nanos} }}"))
+
+
+def fail(title: str, name: str = "") -> str:
+    assert '"' not in title
+    return task("executive.fail", name=name,
+                params=f'[type.googleapis.com/google.protobuf.StringValue] {{ value: "{title}" }}')
+
+
+def log(text: str, *, name: str = "", into: str = "") -> str:
+    extra = f'return_value_name: "{into}"' if into else ""
+    return task("executive.log", name=name, extra=extra,
+                params=f'[type.googleapis.com/google.protobuf.StringValue] {{ value: "{text}" }}')
+
+
+NOOP = task("executive.noop")
+
+__all__ = ["Cell", "tree", "task", "wait", "fail", "log", "NOOP", "wrappers_pb2"]
