@@ -165,7 +165,7 @@ class CelProgram:
 
     def _evaluate(self, variables: Mapping[str, any_pb2.Any]) -> tuple[cel.Value, cel.Type]:
         """Returns the result and its CEL type, which is never ``error``."""
-        data = self._activation(variables)
+        data, unresolved = self._activation(variables)
         keys = frozenset(data)
         checked = self._checked.get(keys)
         result = (checked or self._unchecked).eval(data=data)
@@ -178,10 +178,24 @@ class CelProgram:
                 retried = retry.eval(data=data)
                 if retried.type() != _ERROR:
                     return retried, retried.type()
-        raise self._error(_describe_failure(result.value()))
+        message = result.value()
+        undefined = _UNDEFINED.search(message)
+        if undefined and undefined.group(1) in unresolved:
+            error = unresolved[undefined.group(1)]
+            raise self._error(f"blackboard key {undefined.group(1)!r}: {error}") from error
+        raise self._error(_describe_failure(message))
 
-    def _activation(self, variables: Mapping[str, any_pb2.Any]) -> dict[str, object]:
+    def _activation(
+        self, variables: Mapping[str, any_pb2.Any]
+    ) -> tuple[dict[str, object], dict[str, values.UnresolvableTypeError]]:
+        """Unpacks the values of the keys the expression may mention.
+
+        Returns:
+            The activation, and the keys left out because their type is unknown: the expression
+            may mention a key without reading it (in a string literal, as a field name).
+        """
         data: dict[str, object] = {}
+        unresolved: dict[str, values.UnresolvableTypeError] = {}
         for name in self._identifiers:
             packed = variables.get(name)
             if packed is None:
@@ -189,8 +203,8 @@ class CelProgram:
             try:
                 data[name] = values.to_cel(packed, pool=self._pool)
             except values.UnresolvableTypeError as error:
-                raise self._error(f"blackboard key {name!r}: {error}") from error
-        return data
+                unresolved[name] = error
+        return data, unresolved
 
     def _check(self, keys: frozenset[str]) -> cel.Expression | None:
         """Type-checks the expression with ``keys`` declared ``dyn``; None if it is rejected."""

@@ -32,7 +32,6 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Final, cast
 
-from executive_pb.intrinsic.executive import any_list_pb2
 from google.protobuf import any_pb2, descriptor, descriptor_pool, message_factory
 from google.protobuf.descriptor import FieldDescriptor
 from google.protobuf.message import Message
@@ -261,8 +260,9 @@ def _as_sequence(value: object, field: FieldDescriptor, context: _Context) -> Se
     """The items a whole repeated field is set to: a list, tuple or ``AnyList``."""
     if isinstance(value, list | tuple):
         return value
-    if isinstance(value, any_list_pb2.AnyList):
-        return list(value.items)
+    if values.full_name(value) == values.ANY_LIST:
+        any_list: Any = value
+        return list(any_list.items)
     raise _mismatch(value, field, context, expected="a list")
 
 
@@ -336,12 +336,10 @@ def _check_range(value: int, field: FieldDescriptor, context: _Context) -> None:
 
 def _unwrap(value: object, context: _Context) -> object:
     """A wrapper message (or an ``Any`` holding one) stands for its value."""
-    if isinstance(value, any_pb2.Any) and values.type_name(value.type_url) in _WRAPPERS:
-        value = values.unpack(value, pool=context.pool)
-    if isinstance(value, Message) and value.DESCRIPTOR.full_name in _WRAPPERS:
-        wrapper: Any = value  # the wrapper classes share no typed base
-        return wrapper.value
-    return value
+    dynamic: Any = value  # protobuf messages of these types share no typed base
+    if values.full_name(value) == values.ANY and values.type_name(dynamic.type_url) in _WRAPPERS:
+        dynamic = values.unpack(dynamic, pool=context.pool)
+    return dynamic.value if values.full_name(dynamic) in _WRAPPERS else dynamic
 
 
 def _coerce_message(value: object, field: FieldDescriptor, context: _Context) -> Message:
@@ -350,10 +348,11 @@ def _coerce_message(value: object, field: FieldDescriptor, context: _Context) ->
     name = target.full_name
     if name == values.ANY:
         return _pack(value, field, context)
-    if isinstance(value, Message) and value.DESCRIPTOR.full_name == name:
-        return _same_type(value, target)
-    if isinstance(value, any_pb2.Any) and values.type_name(value.type_url) == name:
-        return _parse(target, value.value)
+    dynamic: Any = value
+    if values.full_name(value) == name:
+        return _same_type(dynamic, target)
+    if values.full_name(value) == values.ANY and values.type_name(dynamic.type_url) == name:
+        return _parse(target, dynamic.value)
     if name in _WRAPPERS:
         wrapper: Any = _new(target)
         wrapper.value = _coerce_scalar(value, target.fields_by_name["value"], context)

@@ -73,6 +73,7 @@ __all__ = [
     "Uint",
     "UnresolvableTypeError",
     "from_cel",
+    "full_name",
     "to_any",
     "to_cel",
     "to_json_value",
@@ -119,6 +120,14 @@ class Uint(int):
 def type_name(type_url: str) -> str:
     """Returns the full message name of ``type_url``: the text after its last ``/``."""
     return type_url.rpartition("/")[2]
+
+
+def full_name(value: object) -> str | None:
+    """Returns the full type name of a protobuf message, or None for anything else.
+
+    Comparing names rather than classes also recognises messages of a type from another pool.
+    """
+    return value.DESCRIPTOR.full_name if isinstance(value, Message) else None
 
 
 def unpack(value: any_pb2.Any, *, pool: descriptor_pool.DescriptorPool | None = None) -> Message:
@@ -181,10 +190,9 @@ def to_any(value: object) -> any_pb2.Any:
     Raises:
         ConversionError: The value (or a nested one) has no protobuf representation.
     """
-    if isinstance(value, any_pb2.Any):
-        copy = any_pb2.Any()
-        copy.CopyFrom(value)
-        return copy
+    if full_name(value) == ANY:
+        packed_already: Any = value  # may come from another pool, so no CopyFrom
+        return any_pb2.Any(type_url=packed_already.type_url, value=packed_already.value)
     packed = any_pb2.Any()
     # Deterministic bytes: the event log stores them, and a replay must reproduce them.
     packed.Pack(to_message(value), deterministic=True)
@@ -285,8 +293,9 @@ def _canonicalize_any_fields(message: Message) -> None:
         ):
             continue
         for item in _field_messages(field, value):
-            if isinstance(item, any_pb2.Any):
-                item.type_url = _CANONICAL_PREFIX + type_name(item.type_url)
+            if full_name(item) == ANY:
+                packed: Any = item
+                packed.type_url = _CANONICAL_PREFIX + type_name(packed.type_url)
             else:
                 _canonicalize_any_fields(item)
 

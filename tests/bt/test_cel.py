@@ -189,12 +189,17 @@ def test_a_nested_any_is_unpacked() -> None:
     assert evaluate("x * 2", x=pack(inner)) == 18
 
 
-def test_keys_the_expression_does_not_mention_are_not_unpacked() -> None:
+def test_values_the_expression_does_not_read_are_not_unpacked() -> None:
     blackboard = {
-        "counter": pack(wrappers_pb2.Int64Value(value=1)),
+        "status": pack(ExtendedStatus(title="x")),
         "unrelated": any_pb2.Any(type_url=f"{SKILL_PREFIX}no.such.Type"),
+        "title": any_pb2.Any(type_url=f"{SKILL_PREFIX}no.such.Type"),
     }
-    assert compile_expression("counter == 1").evaluate_bool(blackboard) is True
+    # `title` appears only as a field name and in a string: its value is never needed.
+    program = compile_expression("status.title == 'x' && 'title' != ''")
+    assert program.evaluate_bool(blackboard) is True
+    with pytest.raises(CelEvaluationError, match=r"blackboard key 'title'.*no.such.Type"):
+        compile_expression("title == 1").evaluate_bool(blackboard)
 
 
 def test_custom_descriptor_pool() -> None:
