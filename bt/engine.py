@@ -22,6 +22,9 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import any_list_pb2
+from executive_pb.intrinsic.status import extended_status_pb2
 from google.protobuf import any_pb2, descriptor_pool, timestamp_pb2
 from google.protobuf.message import Message
 
@@ -38,9 +41,6 @@ from bt.state import (
     TreeState,
     apply,
 )
-from executive_pb.executive.v1 import events_pb2 as ev
-from executive_pb.intrinsic.executive import any_list_pb2
-from executive_pb.intrinsic.status import extended_status_pb2
 
 ExtendedStatus = extended_status_pb2.ExtendedStatus
 Disabled = NodeState.ExecutionSettings
@@ -130,7 +130,8 @@ class Engine:
             if not result:
                 status = st.node_status(
                     f"condition of node {self._name(info)} not satisfied",
-                    tree_id=key[0], node_id=key[1],
+                    tree_id=key[0],
+                    node_id=key[1],
                 )
                 self._finish(key, NodeState.FAILED, NodeState.FAILED_CONDITION, status)
                 return
@@ -144,8 +145,12 @@ class Engine:
             wanted == Disabled.DISABLED_RESULT_STATE_UNSPECIFIED and parent_kind == "fallback"
         )
         if fail:
-            self._fail(info.key, st.node_status(
-                f"node {self._name(info)} is disabled", tree_id=info.key[0], node_id=info.key[1]))
+            self._fail(
+                info.key,
+                st.node_status(
+                    f"node {self._name(info)} is disabled", tree_id=info.key[0], node_id=info.key[1]
+                ),
+            )
         else:
             self._finish(info.key, NodeState.SUCCEEDED)
 
@@ -155,10 +160,15 @@ class Engine:
 
     def _set_state(self, key: NodeKey, to_state: int) -> None:
         rt = self.state.nodes[key]
-        self.emit(ev.NodeStateChanged(
-            tree_id=key[0], node_id=key[1], from_state=rt.state, to_state=to_state,
-            at=self._opts.now,
-        ))
+        self.emit(
+            ev.NodeStateChanged(
+                tree_id=key[0],
+                node_id=key[1],
+                from_state=rt.state,
+                to_state=to_state,
+                at=self._opts.now,
+            )
+        )
 
     def _finish(
         self,
@@ -169,7 +179,10 @@ class Engine:
     ) -> None:
         rt = self.state.nodes[key]
         event = ev.NodeStateChanged(
-            tree_id=key[0], node_id=key[1], from_state=rt.state, to_state=to_state,
+            tree_id=key[0],
+            node_id=key[1],
+            from_state=rt.state,
+            to_state=to_state,
             at=self._opts.now,
         )
         if to_state == NodeState.FAILED:
@@ -241,10 +254,12 @@ class Engine:
             for child in info.children:
                 self._drive(child, True)
             if not self._has_active_child(info.key):
-                statuses = [self.state.nodes[c].status or ExtendedStatus() for c in info.children
-                            if self.state.nodes[c].state == NodeState.FAILED]
-                self._fail(info.key, st.collect(statuses, tree_id=info.key[0],
-                                                node_id=info.key[1]))
+                statuses = [
+                    self.state.nodes[c].status or ExtendedStatus()
+                    for c in info.children
+                    if self.state.nodes[c].state == NodeState.FAILED
+                ]
+                self._fail(info.key, st.collect(statuses, tree_id=info.key[0], node_id=info.key[1]))
             return
         if all(self.state.nodes[c].state == NodeState.SUCCEEDED for c in info.children):
             self._finish(info.key, NodeState.SUCCEEDED)
@@ -257,8 +272,9 @@ class Engine:
             self._finish_like(info.key, info.children[0])
 
     def _update_selector(self, info: NodeInfo, cancel: bool) -> None:
-        chosen = next((c for c in info.children if self.state.nodes[c].state != NodeState.ACCEPTED),
-                      None)
+        chosen = next(
+            (c for c in info.children if self.state.nodes[c].state != NodeState.ACCEPTED), None
+        )
         if chosen is None:
             if cancel or not self._opts.allow_start:
                 return
@@ -274,9 +290,14 @@ class Engine:
                     chosen = child
                     break
             else:
-                self._fail(info.key, st.node_status(
-                    f"no branch of selector {self._name(info)} has a satisfied condition",
-                    tree_id=info.key[0], node_id=info.key[1]))
+                self._fail(
+                    info.key,
+                    st.node_status(
+                        f"no branch of selector {self._name(info)} has a satisfied condition",
+                        tree_id=info.key[0],
+                        node_id=info.key[1],
+                    ),
+                )
                 return
         if self._drive(chosen, cancel) in (NodeState.SUCCEEDED, NodeState.FAILED):
             self._finish_like(info.key, chosen)
@@ -313,9 +334,15 @@ class Engine:
             if s != NodeState.FAILED:
                 return
             statuses.append(crt.status or ExtendedStatus())
-        self._fail(info.key, st.node_status(
-            f"every try of fallback {self._name(info)} failed",
-            tree_id=info.key[0], node_id=info.key[1], context=statuses))
+        self._fail(
+            info.key,
+            st.node_status(
+                f"every try of fallback {self._name(info)} failed",
+                tree_id=info.key[0],
+                node_id=info.key[1],
+                context=statuses,
+            ),
+        )
 
     def _update_branch(self, info: NodeInfo, cancel: bool) -> None:
         branch = info.node.branch
@@ -377,7 +404,7 @@ class Engine:
         if not loop.HasField("do"):
             self._finish(info.key, NodeState.SUCCEEDED)
             return
-        body = (info.key[0], getattr(loop, "do").id)
+        body = (info.key[0], loop.do.id)
         while True:
             count = rt.counter or 0
             if self.state.nodes[body].state == NodeState.ACCEPTED:
@@ -417,11 +444,18 @@ class Engine:
             return list(for_each.protos.items)
         try:
             value = compile_expression(for_each.generator_cel_expression).evaluate_any(
-                self._variables())
+                self._variables()
+            )
         except CelError as exc:
-            self._fail(info.key, st.node_status(
-                f"for_each generator of loop {self._name(info)} failed: {exc}",
-                tree_id=info.key[0], node_id=info.key[1], code=st.CONDITION_ERROR))
+            self._fail(
+                info.key,
+                st.node_status(
+                    f"for_each generator of loop {self._name(info)} failed: {exc}",
+                    tree_id=info.key[0],
+                    node_id=info.key[1],
+                    code=st.CONDITION_ERROR,
+                ),
+            )
             return None
         return _as_items(value)
 
@@ -476,30 +510,50 @@ class Engine:
         elif call.outcome == Outcome.OUTCOME_CANCELED:
             self._finish(info.key, NodeState.CANCELED)
         else:
-            self._fail(info.key, _pointing_at(info, call.status) if call.status else
-                       st.node_status(f"skill {call.skill_id} failed", tree_id=info.key[0],
-                                      node_id=info.key[1], code=st.SKILL_FAILED))
+            self._fail(
+                info.key,
+                _pointing_at(info, call.status)
+                if call.status
+                else st.node_status(
+                    f"skill {call.skill_id} failed",
+                    tree_id=info.key[0],
+                    node_id=info.key[1],
+                    code=st.SKILL_FAILED,
+                ),
+            )
 
     def _start_call(self, info: NodeInfo) -> None:
         behavior = info.node.task.call_behavior
         try:
             values = [
-                (a.parameter_path,
-                 compile_expression(a.cel_expression).evaluate(self._variables()))
+                (a.parameter_path, compile_expression(a.cel_expression).evaluate(self._variables()))
                 for a in behavior.assignments
             ]
-            params = (apply_assignments(behavior.parameters, values) if values
-                      else behavior.parameters)
-        except (CelError, PathError) as exc:
-            self._fail(info.key, st.node_status(
-                f"parameters of node {self._name(info)} could not be assigned: {exc}",
-                tree_id=info.key[0], node_id=info.key[1], code=st.ASSIGNMENT_ERROR))
+            params = (
+                apply_assignments(behavior.parameters, values) if values else behavior.parameters
+            )
+        except (CelError, PathError, LookupError) as exc:
+            self._fail(
+                info.key,
+                st.node_status(
+                    f"parameters of node {self._name(info)} could not be assigned: {exc}",
+                    tree_id=info.key[0],
+                    node_id=info.key[1],
+                    code=st.ASSIGNMENT_ERROR,
+                ),
+            )
             return
         call_id = f"call-{len(self.state.calls) + 1}"
-        self.emit(ev.SkillCallStarted(
-            call_id=call_id, tree_id=info.key[0], node_id=info.key[1],
-            skill_id=behavior.skill_id, parameters=params, at=self._opts.now,
-        ))
+        self.emit(
+            ev.SkillCallStarted(
+                call_id=call_id,
+                tree_id=info.key[0],
+                node_id=info.key[1],
+                skill_id=behavior.skill_id,
+                parameters=params,
+                at=self._opts.now,
+            )
+        )
 
     def _update_debug(self, info: NodeInfo, cancel: bool) -> None:
         rt = self.state.nodes[info.key]
@@ -508,14 +562,24 @@ class Engine:
         elif not info.node.debug.HasField("suspend"):
             self._finish(info.key, NodeState.SUCCEEDED)
         elif not rt.suspend_requested:
-            self.emit(ev.SuspendRequested(
-                tree_id=info.key[0], node_id=info.key[1],
-                reason=f"debug node {self._name(info)} suspends the operation"))
+            self.emit(
+                ev.SuspendRequested(
+                    tree_id=info.key[0],
+                    node_id=info.key[1],
+                    reason=f"debug node {self._name(info)} suspends the operation",
+                )
+            )
         elif self._opts.allow_start:
             if info.node.debug.suspend.fail_on_resume:
-                self._fail(info.key, st.node_status(
-                    f"debug node {self._name(info)} fails on resume", tree_id=info.key[0],
-                    node_id=info.key[1], code=st.DEBUG_FAIL_ON_RESUME))
+                self._fail(
+                    info.key,
+                    st.node_status(
+                        f"debug node {self._name(info)} fails on resume",
+                        tree_id=info.key[0],
+                        node_id=info.key[1],
+                        code=st.DEBUG_FAIL_ON_RESUME,
+                    ),
+                )
             else:
                 self._finish(info.key, NodeState.SUCCEEDED)
 
@@ -528,8 +592,12 @@ class Engine:
                 status.related_to.behavior_tree_node.tree_id = info.key[0]
                 status.related_to.behavior_tree_node.node_id = info.key[1]
         else:
-            status = st.node_status(f"fail node {self._name(info)}", tree_id=info.key[0],
-                                    node_id=info.key[1], code=st.FAIL_NODE)
+            status = st.node_status(
+                f"fail node {self._name(info)}",
+                tree_id=info.key[0],
+                node_id=info.key[1],
+                code=st.FAIL_NODE,
+            )
         self._finish(info.key, NodeState.FAILED, NodeState.FAILED_EXECUTION, status)
 
     def _update_data(self, info: NodeInfo, cancel: bool) -> None:
@@ -544,9 +612,16 @@ class Engine:
         try:
             value = self._data_value(update)
         except (CelError, LookupError) as exc:
-            self._fail(info.key, st.node_status(
-                f"data node {self._name(info)} could not compute {update.blackboard_key!r}: {exc}",
-                tree_id=info.key[0], node_id=info.key[1], code=st.DATA_ERROR))
+            self._fail(
+                info.key,
+                st.node_status(
+                    f"data node {self._name(info)} could not compute "
+                    f"{update.blackboard_key!r}: {exc}",
+                    tree_id=info.key[0],
+                    node_id=info.key[1],
+                    code=st.DATA_ERROR,
+                ),
+            )
             return
         self._set_value(update.blackboard_key, value)
         self._finish(info.key, NodeState.SUCCEEDED)
@@ -617,36 +692,55 @@ class Engine:
         if ckey not in self.state.conditions:
             if cancel or not self._opts.allow_start:
                 return Pending.PENDING
-            self.emit(ev.ConditionEvaluated(tree_id=ckey[0], node_id=ckey[1], path=path,
-                                            state=CondState.EVALUATING))
+            self.emit(
+                ev.ConditionEvaluated(
+                    tree_id=ckey[0], node_id=ckey[1], path=path, state=CondState.EVALUATING
+                )
+            )
         s = self._drive(root, cancel)
         if s in (NodeState.SUCCEEDED, NodeState.FAILED):
             self._condition_finished(ckey, satisfied=s == NodeState.SUCCEEDED)
             return s == NodeState.SUCCEEDED
         if s == NodeState.CANCELED or (cancel and s == NodeState.ACCEPTED):
-            self.emit(ev.ConditionEvaluated(tree_id=ckey[0], node_id=ckey[1], path=path,
-                                            state=CondState.CANCELED))
+            self.emit(
+                ev.ConditionEvaluated(
+                    tree_id=ckey[0], node_id=ckey[1], path=path, state=CondState.CANCELED
+                )
+            )
             return Pending.CANCELED
         return Pending.PENDING
 
     def _condition_finished(
         self, ckey: tuple[str, int, str], *, satisfied: bool = False, error: str = ""
     ) -> None:
-        event = ev.ConditionEvaluated(tree_id=ckey[0], node_id=ckey[1], path=ckey[2],
-                                      state=CondState.ERROR if error else CondState.FINISHED,
-                                      satisfied=satisfied)
+        event = ev.ConditionEvaluated(
+            tree_id=ckey[0],
+            node_id=ckey[1],
+            path=ckey[2],
+            state=CondState.ERROR if error else CondState.FINISHED,
+            satisfied=satisfied,
+        )
         if error:
-            event.error.CopyFrom(st.node_status(
-                f"condition {ckey[2]} failed: {error}", tree_id=ckey[0], node_id=ckey[1],
-                code=st.CONDITION_ERROR))
+            event.error.CopyFrom(
+                st.node_status(
+                    f"condition {ckey[2]} failed: {error}",
+                    tree_id=ckey[0],
+                    node_id=ckey[1],
+                    code=st.CONDITION_ERROR,
+                )
+            )
         self.emit(event)
 
     def _condition_error(self, info: NodeInfo, path: str) -> ExtendedStatus:
         known = self.state.conditions.get((info.key[0], info.key[1], path))
         if known is not None and known.error is not None:
             return known.error
-        return st.node_status(f"condition {path} of node {self._name(info)} failed",
-                              tree_id=info.key[0], node_id=info.key[1], code=st.CONDITION_ERROR)
+        return st.node_status(
+            f"condition {path} of node {self._name(info)} failed",
+            tree_id=info.key[0],
+            node_id=info.key[1],
+            code=st.CONDITION_ERROR,
+        )
 
     def _status_matches(self, match: NodeState.Decorators) -> bool:  # type: ignore[name-defined]
         value = self.state.scope(self.scope).get(match.blackboard_key)
@@ -654,8 +748,9 @@ class Engine:
         if value is None or not value.Unpack(found):
             return False
         want = match.status_code
-        return ((not want.component or want.component == found.status_code.component)
-                and (want.code == 0 or want.code == found.status_code.code))
+        return (not want.component or want.component == found.status_code.component) and (
+            want.code == 0 or want.code == found.status_code.code
+        )
 
     # -- helpers -----------------------------------------------------------------------------
 
@@ -711,16 +806,20 @@ def _as_items(value: any_pb2.Any) -> list[any_pb2.Any]:
 def suspend_events(state: TreeState, now: timestamp_pb2.Timestamp) -> list[Message]:
     """Node transitions when the operation becomes SUSPENDED: nodes in progress show SUSPENDED."""
     return [
-        ev.NodeStateChanged(tree_id=k[0], node_id=k[1], from_state=rt.state,
-                            to_state=NodeState.SUSPENDED, at=now)
-        for k, rt in state.nodes.items() if rt.state == NodeState.RUNNING
+        ev.NodeStateChanged(
+            tree_id=k[0], node_id=k[1], from_state=rt.state, to_state=NodeState.SUSPENDED, at=now
+        )
+        for k, rt in state.nodes.items()
+        if rt.state == NodeState.RUNNING
     ]
 
 
 def resume_events(state: TreeState, now: timestamp_pb2.Timestamp) -> list[Message]:
     """Node transitions when a suspended operation resumes: SUSPENDED nodes run again."""
     return [
-        ev.NodeStateChanged(tree_id=k[0], node_id=k[1], from_state=rt.state,
-                            to_state=NodeState.RUNNING, at=now)
-        for k, rt in state.nodes.items() if rt.state == NodeState.SUSPENDED
+        ev.NodeStateChanged(
+            tree_id=k[0], node_id=k[1], from_state=rt.state, to_state=NodeState.RUNNING, at=now
+        )
+        for k, rt in state.nodes.items()
+        if rt.state == NodeState.SUSPENDED
     ]

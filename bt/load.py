@@ -58,12 +58,12 @@ class _Loader:
         if tree.HasField("tree_id"):
             if not TREE_ID_PATTERN.fullmatch(tree.tree_id):
                 raise TreeValidationError(
-                    "tree_id must match [a-zA-Z0-9][a-zA-Z0-9_-]*", tree_id=tree.tree_id)
+                    "tree_id must match [a-zA-Z0-9][a-zA-Z0-9_-]*", tree_id=tree.tree_id
+                )
         else:
             tree.tree_id = self.new_tree_id()
         if tree.tree_id in self.tree_ids:
-            raise TreeValidationError("tree_id is used by more than one tree",
-                                      tree_id=tree.tree_id)
+            raise TreeValidationError("tree_id is used by more than one tree", tree_id=tree.tree_id)
         self.tree_ids.add(tree.tree_id)
         tree.ClearField("state")
         tree.ClearField("blackboard_scope")
@@ -79,14 +79,12 @@ class _Loader:
     def _assign_node_ids(self, tree_id: str, nodes: list[Node]) -> None:
         self.node_count += len(nodes)
         if self.node_count > MAX_NODES:
-            raise TreeValidationError(f"the tree has more than {MAX_NODES} nodes",
-                                      tree_id=tree_id)
+            raise TreeValidationError(f"the tree has more than {MAX_NODES} nodes", tree_id=tree_id)
         used: set[int] = set()
         for node in nodes:
             if node.HasField("id"):
                 if node.id in used:
-                    raise TreeValidationError("duplicate node id", tree_id=tree_id,
-                                              node_id=node.id)
+                    raise TreeValidationError("duplicate node id", tree_id=tree_id, node_id=node.id)
                 used.add(node.id)
         next_id = 1
         for node in nodes:
@@ -103,8 +101,7 @@ class _Loader:
             node.ClearField(name)
         kind = node_kind(node)
         if not kind:
-            raise TreeValidationError("the node has no node_type", tree_id=tree_id,
-                                      node_id=node.id)
+            raise TreeValidationError("the node has no node_type", tree_id=tree_id, node_id=node.id)
         check = getattr(self, f"_check_{kind}", None)
         if check is not None:
             check(tree_id, node)
@@ -114,8 +111,7 @@ class _Loader:
     def _check_selector(self, tree_id: str, node: Node) -> None:
         sel = node.selector
         if sel.children and sel.branches:
-            raise self._error("a selector may not have both children and branches", tree_id,
-                              node)
+            raise self._error("a selector may not have both children and branches", tree_id, node)
         for branch in sel.branches:
             self._no_guard_on(branch.node, tree_id, "selector branch")
 
@@ -128,8 +124,11 @@ class _Loader:
 
     def _no_guard_on(self, child: Node, tree_id: str, where: str) -> None:
         if child.decorators.HasField("condition"):
-            raise TreeValidationError(f"a node inside a {where} may not have a decorator "
-                                      "condition", tree_id=tree_id, node_id=child.id)
+            raise TreeValidationError(
+                f"a node inside a {where} may not have a decorator condition",
+                tree_id=tree_id,
+                node_id=child.id,
+            )
 
     def _check_branch(self, tree_id: str, node: Node) -> None:
         if not node.branch.HasField("if"):
@@ -146,11 +145,16 @@ class _Loader:
             gen = loop.for_each
             kind = gen.WhichOneof("for_each_generator_type")
             if kind is None:
-                raise self._error("for_each needs protos or a generator_cel_expression",
-                                  tree_id, node)
+                raise self._error(
+                    "for_each needs protos or a generator_cel_expression", tree_id, node
+                )
             if kind == "generator_cel_expression":
-                self.cel(gen.generator_cel_expression, tree_id, node.id,
-                         "for_each.generator_cel_expression")
+                self.cel(
+                    gen.generator_cel_expression,
+                    tree_id,
+                    node.id,
+                    "for_each.generator_cel_expression",
+                )
 
     def _check_retry(self, tree_id: str, node: Node) -> None:
         node.retry.ClearField("num_tries")
@@ -175,8 +179,11 @@ class _Loader:
             raise self._error("data create_or_update needs a blackboard_key", tree_id, node)
         source = update.WhichOneof("input_type")
         if source is None:
-            raise self._error("data create_or_update has no input (world queries, field 11, "
-                              "are not supported)", tree_id, node)
+            raise self._error(
+                "data create_or_update has no input (world queries, field 11, are not supported)",
+                tree_id,
+                node,
+            )
         if source == "cel_expression":
             self.cel(update.cel_expression, tree_id, node.id, "data.cel_expression")
 
@@ -184,11 +191,15 @@ class _Loader:
         task = node.task
         task.ClearField("state")
         if task.HasField("called_tree_state"):
-            raise self._error("called_tree_state is output only and may not be uploaded",
-                              tree_id, node)
+            raise self._error(
+                "called_tree_state is output only and may not be uploaded", tree_id, node
+            )
         if task.WhichOneof("task_type") is None:
-            raise self._error("a task node needs call_behavior (code execution, field 5, is "
-                              "not supported)", tree_id, node)
+            raise self._error(
+                "a task node needs call_behavior (code execution, field 5, is not supported)",
+                tree_id,
+                node,
+            )
         call = task.call_behavior
         call.ClearField("resources_current")
         wanted = self.skills.parameter_type(call.skill_id)
@@ -197,8 +208,11 @@ class _Loader:
         given = call.parameters.type_url.rsplit("/", 1)[-1] if call.HasField("parameters") else ""
         if given and given != wanted:
             expected = wanted or "no parameters"
-            raise self._error(f"skill {call.skill_id!r} takes {expected}, the parameters are "
-                              f"{given}", tree_id, node)
+            raise self._error(
+                f"skill {call.skill_id!r} takes {expected}, the parameters are {given}",
+                tree_id,
+                node,
+            )
         for i, assignment in enumerate(call.assignments):
             where = f"call_behavior.assignments[{i}]"
             try:
@@ -214,13 +228,16 @@ class _Loader:
         cond.ClearField("satisfied")
         kind = cond.WhichOneof("condition_type")
         if kind is None:
-            raise TreeValidationError(f"condition {path} has no condition_type",
-                                      tree_id=tree_id, node_id=node_id)
+            raise TreeValidationError(
+                f"condition {path} has no condition_type", tree_id=tree_id, node_id=node_id
+            )
         if kind == "blackboard":
             if cond.blackboard.WhichOneof("expression_type") is None:
                 raise TreeValidationError(
-                    f"condition {path} has no cel_expression (parsed CEL trees are not "
-                    "supported)", tree_id=tree_id, node_id=node_id)
+                    f"condition {path} has no cel_expression (parsed CEL trees are not supported)",
+                    tree_id=tree_id,
+                    node_id=node_id,
+                )
             self.cel(cond.blackboard.cel_expression, tree_id, node_id, path)
         elif kind in _SUB_CONDITIONS:
             for i, part in enumerate(getattr(cond, kind).conditions):
@@ -234,8 +251,9 @@ class _Loader:
         try:
             compile_expression(source)
         except CelError as exc:
-            raise TreeValidationError(f"{where}: invalid CEL expression: {exc}",
-                                      tree_id=tree_id, node_id=node_id) from exc
+            raise TreeValidationError(
+                f"{where}: invalid CEL expression: {exc}", tree_id=tree_id, node_id=node_id
+            ) from exc
 
     @staticmethod
     def _error(message: str, tree_id: str, node: Node) -> TreeValidationError:

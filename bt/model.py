@@ -63,7 +63,7 @@ def slot_children(node: Node) -> list[Node]:
         kids = [node.retry.child] if node.retry.HasField("child") else []
         return kids + ([node.retry.recovery] if node.retry.HasField("recovery") else [])
     if kind == "loop":
-        return [getattr(node.loop, "do")] if node.loop.HasField("do") else []
+        return [node.loop.do] if node.loop.HasField("do") else []
     return []
 
 

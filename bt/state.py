@@ -10,13 +10,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import behavior_tree_pb2
+from executive_pb.intrinsic.status import extended_status_pb2
 from google.protobuf import any_pb2
 from google.protobuf.message import Message
 
 from bt.model import ConditionKey, NodeKey, TreeIndex
-from executive_pb.executive.v1 import events_pb2 as ev
-from executive_pb.intrinsic.executive import behavior_tree_pb2
-from executive_pb.intrinsic.status import extended_status_pb2
 
 NodeState = behavior_tree_pb2.BehaviorTree.Node
 TaskState = behavior_tree_pb2.BehaviorTree.TaskNode
@@ -27,10 +27,16 @@ Outcome = ev.SkillCallFinished
 PROCESS_SCOPE = "PROCESS_TREE"
 
 TERMINAL_NODE_STATES = frozenset({NodeState.SUCCEEDED, NodeState.FAILED, NodeState.CANCELED})
-ACTIVE_NODE_STATES = frozenset({
-    NodeState.SELECTED, NodeState.EVALUATING_CONDITION, NodeState.READY,
-    NodeState.RUNNING, NodeState.CANCELING, NodeState.SUSPENDED,
-})
+ACTIVE_NODE_STATES = frozenset(
+    {
+        NodeState.SELECTED,
+        NodeState.EVALUATING_CONDITION,
+        NodeState.READY,
+        NodeState.RUNNING,
+        NodeState.CANCELING,
+        NodeState.SUSPENDED,
+    }
+)
 
 
 @dataclass(slots=True)

@@ -51,6 +51,9 @@ def collect(statuses: list[ExtendedStatus], *, tree_id: str, node_id: int) -> Ex
     if len(statuses) == 1:
         return statuses[0]
     return node_status(
-        f"{len(statuses)} failures", tree_id=tree_id, node_id=node_id, code=COLLECTED,
+        f"{len(statuses)} failures",
+        tree_id=tree_id,
+        node_id=node_id,
+        code=COLLECTED,
         context=statuses,
     )

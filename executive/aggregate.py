@@ -10,14 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from google.protobuf import any_pb2, duration_pb2, timestamp_pb2
-from google.protobuf.message import Message
-
-from bt.engine import resume_events
-from bt.model import TreeIndex
-from bt.state import ENGINE_EVENT_TYPES, TreeState, apply
-from executive import lifecycle
-from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import (
     behavior_tree_pb2,
@@ -26,6 +18,14 @@ from executive_pb.intrinsic.executive import (
     run_metadata_pb2,
 )
 from executive_pb.intrinsic.status import extended_status_pb2
+from google.protobuf import any_pb2, duration_pb2, timestamp_pb2
+from google.protobuf.message import Message
+
+from bt.engine import resume_events
+from bt.model import TreeIndex
+from bt.state import ENGINE_EVENT_TYPES, TreeState, apply
+from executive import lifecycle
+from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
 
 S = run_metadata_pb2.RunMetadata.State
 BehaviorTree = behavior_tree_pb2.BehaviorTree
@@ -169,8 +169,9 @@ def fold(events: list[Message]) -> OperationState:
 # -- decide -----------------------------------------------------------------------------------
 
 
-def transition(s: OperationState, to_state: int, at: timestamp_pb2.Timestamp, *,
-               reason: str = "") -> ev.OperationStateChanged:
+def transition(
+    s: OperationState, to_state: int, at: timestamp_pb2.Timestamp, *, reason: str = ""
+) -> ev.OperationStateChanged:
     """The event for a lifecycle edge; refuses an edge the table does not have."""
     if not lifecycle.is_legal(s.state, to_state):
         raise AssertionError(f"illegal transition {S.Name(s.state)} -> {S.Name(to_state)}")
@@ -183,44 +184,54 @@ def require(s: OperationState, command: str) -> None:
         raise WrongStateError(s.name, s.state, command, sorted(allowed))
 
 
-def decide_create(name: str, tree: BehaviorTree, diagnostics: ExtendedStatus | None,
-                  at: timestamp_pb2.Timestamp) -> list[Message]:
+def decide_create(
+    name: str, tree: BehaviorTree, diagnostics: ExtendedStatus | None, at: timestamp_pb2.Timestamp
+) -> list[Message]:
     created = ev.OperationCreated(name=name, behavior_tree=tree, at=at)
     if diagnostics is not None:
         created.diagnostics.CopyFrom(diagnostics)
-    return [created, ev.OperationStateChanged(from_state=S.UNSPECIFIED, to_state=S.ACCEPTED,
-                                              at=at)]
+    return [created, ev.OperationStateChanged(from_state=S.UNSPECIFIED, to_state=S.ACCEPTED, at=at)]
 
 
-def decide_start(s: OperationState, req: executive_service_pb2.StartOperationRequest,
-                 at: timestamp_pb2.Timestamp) -> list[Message]:
+def decide_start(
+    s: OperationState, req: executive_service_pb2.StartOperationRequest, at: timestamp_pb2.Timestamp
+) -> list[Message]:
     require(s, "StartOperation")
     _check_start_options(s, req)
     started = ev.OperationStarted(
         execution_mode=req.execution_mode or ExecutionMode.EXECUTION_MODE_NORMAL,
         simulation_mode=req.simulation_mode or SimulationMode.SIMULATION_MODE_REALITY,
-        scene_id=req.scene_id, at=at,
+        scene_id=req.scene_id,
+        at=at,
     )
     started.tracing_info.skill_trace_handling = req.skill_trace_handling
     started.resources.update(req.resources)
     return [started, transition(s, S.PREPARING, at)]
 
 
-def _check_start_options(s: OperationState, req: executive_service_pb2.StartOperationRequest
-                         ) -> None:
+def _check_start_options(
+    s: OperationState, req: executive_service_pb2.StartOperationRequest
+) -> None:
     # The operator-controls issue implements these; until then they are refused clearly.
     if req.execution_mode == ExecutionMode.EXECUTION_MODE_STEP_WISE:
-        raise InvalidRequestError("execution_mode STEP_WISE is not supported yet (operator "
-                                  "controls are not implemented in this version)")
+        raise InvalidRequestError(
+            "execution_mode STEP_WISE is not supported yet (operator "
+            "controls are not implemented in this version)"
+        )
     if req.HasField("start_tree_id") or req.HasField("start_node_id"):
-        raise InvalidRequestError("start_tree_id/start_node_id are not supported yet (operator "
-                                  "controls are not implemented in this version)")
+        raise InvalidRequestError(
+            "start_tree_id/start_node_id are not supported yet (operator "
+            "controls are not implemented in this version)"
+        )
     if req.recovery_nodes:
-        raise InvalidRequestError("recovery_nodes are not supported yet (crash recovery is not "
-                                  "implemented in this version)")
+        raise InvalidRequestError(
+            "recovery_nodes are not supported yet (crash recovery is not "
+            "implemented in this version)"
+        )
     if req.HasField("parameters"):
-        raise InvalidRequestError("parameters: parameterised trees are not supported; the tree "
-                                  "takes no parameters")
+        raise InvalidRequestError(
+            "parameters: parameterised trees are not supported; the tree takes no parameters"
+        )
     if req.resources:
         slots = ", ".join(sorted(req.resources))
         raise InvalidRequestError(f"resources: the tree declares no resource slots ({slots})")
@@ -231,23 +242,30 @@ def decide_suspend(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Messa
     return [transition(s, S.SUSPENDING, at, reason="SuspendOperation")]
 
 
-def decide_resume(s: OperationState, req: executive_service_pb2.ResumeOperationRequest,
-                  at: timestamp_pb2.Timestamp) -> list[Message]:
+def decide_resume(
+    s: OperationState,
+    req: executive_service_pb2.ResumeOperationRequest,
+    at: timestamp_pb2.Timestamp,
+) -> list[Message]:
     require(s, "ResumeOperation")
     Mode = executive_service_pb2.ResumeOperationRequest.ResumeMode
     if req.mode in (Mode.STEP, Mode.NEXT):
         _step_outside_step_wise(s, req.mode)
 
-    mode = (ExecutionMode.EXECUTION_MODE_NORMAL if req.mode == Mode.CONTINUE
-            else s.execution_mode)
-    return [ev.OperationResumed(execution_mode=mode, at=at), *resume_events(s.run, at),
-            transition(s, S.RUNNING, at, reason="ResumeOperation")]
+    mode = ExecutionMode.EXECUTION_MODE_NORMAL if req.mode == Mode.CONTINUE else s.execution_mode
+    return [
+        ev.OperationResumed(execution_mode=mode, at=at),
+        *resume_events(s.run, at),
+        transition(s, S.RUNNING, at, reason="ResumeOperation"),
+    ]
 
 
 def _step_outside_step_wise(s: OperationState, mode: int) -> None:
     name = executive_service_pb2.ResumeOperationRequest.ResumeMode.Name(mode)
-    raise PreconditionError(f"operation {s.name} is not in step-wise mode; ResumeOperation with "
-                            f"{name} requires EXECUTION_MODE_STEP_WISE")
+    raise PreconditionError(
+        f"operation {s.name} is not in step-wise mode; ResumeOperation with "
+        f"{name} requires EXECUTION_MODE_STEP_WISE"
+    )
 
 
 def decide_cancel(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Message]:
@@ -256,11 +274,14 @@ def decide_cancel(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Messag
     return [*before, transition(s, S.CANCELING, at, reason="CancelOperation")]
 
 
-def decide_reset(s: OperationState, keep_blackboard: bool, at: timestamp_pb2.Timestamp
-                 ) -> list[Message]:
+def decide_reset(
+    s: OperationState, keep_blackboard: bool, at: timestamp_pb2.Timestamp
+) -> list[Message]:
     require(s, "ResetOperation")
-    return [ev.OperationReset(keep_blackboard=keep_blackboard, at=at),
-            transition(s, S.ACCEPTED, at, reason="ResetOperation")]
+    return [
+        ev.OperationReset(keep_blackboard=keep_blackboard, at=at),
+        transition(s, S.ACCEPTED, at, reason="ResetOperation"),
+    ]
 
 
 def decide_delete(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Message]:

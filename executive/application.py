@@ -12,7 +12,9 @@ import uuid
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from google.protobuf import any_pb2, timestamp_pb2
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import behavior_tree_pb2, run_metadata_pb2
+from google.protobuf import timestamp_pb2
 from google.protobuf.message import Message
 
 from bt.load import TreeValidationError, load_tree
@@ -28,8 +30,6 @@ from executive.errors import (
 )
 from executive.operation import Decide, Operation
 from executive.snapshots import SnapshotBook
-from executive_pb.executive.v1 import events_pb2 as ev
-from executive_pb.intrinsic.executive import behavior_tree_pb2, run_metadata_pb2
 from skills import SkillRegistry
 
 S = run_metadata_pb2.RunMetadata.State
@@ -69,9 +69,15 @@ class ExecutiveConfig:
 class Executive:
     """All operations of one executive process."""
 
-    def __init__(self, store: Recorder, skills: SkillRegistry, *,
-                 config: ExecutiveConfig = ExecutiveConfig(), clock: Clock = system_clock,
-                 new_name: Callable[[], str] = lambda: str(uuid.uuid4())) -> None:
+    def __init__(
+        self,
+        store: Recorder,
+        skills: SkillRegistry,
+        *,
+        config: ExecutiveConfig = ExecutiveConfig(),
+        clock: Clock = system_clock,
+        new_name: Callable[[], str] = lambda: str(uuid.uuid4()),
+    ) -> None:
         self.store = store
         self.skills = skills
         self.config = config
@@ -114,17 +120,20 @@ class Executive:
 
     # -- commands ------------------------------------------------------------------------------
 
-    async def create(self, tree: behavior_tree_pb2.BehaviorTree, actor: Actor,
-                     request: Message) -> Operation:
+    async def create(
+        self, tree: behavior_tree_pb2.BehaviorTree, actor: Actor, request: Message
+    ) -> Operation:
         record = actor.record("CreateOperation", request)
         async with self._create_lock:
             try:
                 if len(self._operations) >= self.config.max_operations:
-                    existing = ", ".join(f"{op.name} ({S.Name(op.state.state)})"
-                                         for op in self._operations.values())
+                    existing = ", ".join(
+                        f"{op.name} ({S.Name(op.state.state)})" for op in self._operations.values()
+                    )
                     raise PreconditionError(
                         f"at most {self.config.max_operations} operation(s) may exist; delete "
-                        f"one first: {existing}")
+                        f"one first: {existing}"
+                    )
                 loaded = self._load(tree)
             except (PreconditionError, InvalidRequestError) as exc:
                 await self.record_rejection(record, exc)
@@ -148,8 +157,9 @@ class Executive:
         except TreeValidationError as exc:
             raise InvalidTreeError(str(exc), tree_id=exc.tree_id, node_id=exc.node_id) from exc
 
-    async def command(self, name: str, command: str, request: Message, actor: Actor,
-                      decide: Decide) -> Operation:
+    async def command(
+        self, name: str, command: str, request: Message, actor: Actor, decide: Decide
+    ) -> Operation:
         """Run a command on the named operation (recording it either way)."""
         record = actor.record(command, request)
         op = self._operations.get(name)
@@ -171,5 +181,10 @@ class Executive:
         await self.store.append(EXECUTIVE_STREAM, codec.encode_all([record]), ANY_VERSION)
 
     async def start_operation(self, name: str, request: Message, actor: Actor) -> Operation:
-        return await self.command(name, "StartOperation", request, actor,
-                                  lambda s, now: aggregate.decide_start(s, request, now))
+        return await self.command(
+            name,
+            "StartOperation",
+            request,
+            actor,
+            lambda s, now: aggregate.decide_start(s, request, now),
+        )

@@ -2,19 +2,20 @@
 
 from __future__ import annotations
 
+from executive_pb.executive.v1 import events_pb2 as ev
 from google.protobuf import any_pb2, timestamp_pb2
 from google.protobuf.message import Message
 
 from bt.state import PROCESS_SCOPE
 from executive.aggregate import OperationState
 from executive.errors import InvalidRequestError, OperationNotFoundError
-from executive_pb.executive.v1 import events_pb2 as ev
 
 
 class BlackboardKeyNotFoundError(OperationNotFoundError):
     def __init__(self, operation: str, scope: str, key: str) -> None:
         super(OperationNotFoundError, self).__init__(
-            f"operation {operation} has no blackboard value {key!r} in scope {scope!r}")
+            f"operation {operation} has no blackboard value {key!r} in scope {scope!r}"
+        )
 
 
 def scope_of(scope: str | None) -> str:
@@ -37,15 +38,18 @@ def _counter_events(s: OperationState, key: str, value: any_pb2.Any) -> list[Mes
     out: list[Message] = []
     for (tree_id, node_id), info in s.index.nodes.items():
         node = info.node
-        keys = {node.loop.loop_counter_blackboard_key if info.kind == "loop" else "",
-                node.retry.retry_counter_blackboard_key if info.kind == "retry" else ""}
+        keys = {
+            node.loop.loop_counter_blackboard_key if info.kind == "loop" else "",
+            node.retry.retry_counter_blackboard_key if info.kind == "retry" else "",
+        }
         if key in keys - {""}:
             number = wrappers_pb2.Int64Value()
             if not value.Unpack(number):
-                raise InvalidRequestError(f"value: {key!r} is the counter of node "
-                                          f"{tree_id}:{node_id}; it takes an Int64Value")
-            out.append(ev.NodeCounterChanged(tree_id=tree_id, node_id=node_id,
-                                             value=number.value))
+                raise InvalidRequestError(
+                    f"value: {key!r} is the counter of node "
+                    f"{tree_id}:{node_id}; it takes an Int64Value"
+                )
+            out.append(ev.NodeCounterChanged(tree_id=tree_id, node_id=node_id, value=number.value))
     return out
 
 
@@ -54,8 +58,10 @@ def decide_update(key: str, scope: str, value: any_pb2.Any):  # type: ignore[no-
         raise InvalidRequestError("value.key must not be empty")
 
     def decide(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Message]:
-        return [ev.BlackboardValueSet(scope=scope_of(scope), key=key, value=value),
-                *_counter_events(s, key, value)]
+        return [
+            ev.BlackboardValueSet(scope=scope_of(scope), key=key, value=value),
+            *_counter_events(s, key, value),
+        ]
 
     return decide
 

@@ -10,6 +10,8 @@ from collections import Counter
 from pathlib import Path
 
 import grpc
+from executive_pb.intrinsic.executive import behavior_tree_pb2, run_metadata_pb2
+from executive_pb.intrinsic.status import extended_status_pb2
 from google.longrunning import operations_pb2
 from google.protobuf import text_format
 from rich.console import Console
@@ -18,8 +20,6 @@ from rich.table import Table
 
 from executive.client import STOPPED, ExecutiveClient, metadata_of, read_tree, state_of
 from executive.runtime import EmbeddedExecutive, ServeConfig, serve
-from executive_pb.intrinsic.executive import behavior_tree_pb2, run_metadata_pb2
-from executive_pb.intrinsic.status import extended_status_pb2
 
 S = run_metadata_pb2.RunMetadata.State
 NodeState = behavior_tree_pb2.BehaviorTree.Node.State
@@ -37,8 +37,12 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("serve", help="serve the gRPC API")
     p.add_argument("--db", default=DEFAULT_DB, help="SQLite event log (default %(default)s)")
     p.add_argument("--listen", default=DEFAULT_LISTEN, help="HOST:PORT (default %(default)s)")
-    p.add_argument("--max-operations", type=int, default=1,
-                   help="operations that may exist at once (default %(default)s)")
+    p.add_argument(
+        "--max-operations",
+        type=int,
+        default=1,
+        help="operations that may exist at once (default %(default)s)",
+    )
 
     p = sub.add_parser("run", help="load a tree, run it to the end, print the outcome")
     p.add_argument("tree", help="behavior tree as .textproto or .json")
@@ -47,8 +51,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=float, default=600.0, help="seconds to wait")
 
     p = sub.add_parser("ops", help="list, inspect and control operations")
-    p.add_argument("action", choices=["list", "get", "suspend", "resume", "cancel", "reset",
-                                      "delete"])
+    p.add_argument(
+        "action", choices=["list", "get", "suspend", "resume", "cancel", "reset", "delete"]
+    )
     p.add_argument("name", nargs="?", help="operation name (default: the only one)")
     p.add_argument("--server", default=DEFAULT_LISTEN)
     p.add_argument("--keep-blackboard", action="store_true", help="reset: keep the blackboard")
@@ -78,11 +83,12 @@ def _progress(op: operations_pb2.Operation) -> Table:
     return table
 
 
-def _walk_nodes(tree: behavior_tree_pb2.BehaviorTree, counts: Counter[str],
-                running: list[str]) -> None:
+def _walk_nodes(
+    tree: behavior_tree_pb2.BehaviorTree, counts: Counter[str], running: list[str]
+) -> None:
     from bt.model import TreeIndex
 
-    for (tree_id, node_id), info in TreeIndex(tree).nodes.items():
+    for (_tree_id, node_id), info in TreeIndex(tree).nodes.items():
         state = NodeState.Name(info.node.state) if info.node.HasField("state") else "ACCEPTED"
         counts[state] += 1
         if info.node.state == NodeState.RUNNING and info.kind == "task":
@@ -118,8 +124,9 @@ def _run_on(address: str, tree: behavior_tree_pb2.BehaviorTree, timeout: float) 
         op = client.create(tree)
         client.start(op.name)
         with Live(_progress(op), console=console, transient=True, refresh_per_second=8) as live:
-            op = client.wait_stopped(op.name, timeout=timeout,
-                                     on_poll=lambda o: live.update(_progress(o)))
+            op = client.wait_stopped(
+                op.name, timeout=timeout, on_poll=lambda o: live.update(_progress(o))
+            )
         return _outcome(op)
 
 
@@ -176,16 +183,16 @@ async def _export(db: str, stream: str | None, out: object) -> int:
     from eventstore import open_sqlite
     from executive.codec import to_json_line
 
-    if not Path(db).exists():
-        raise SystemExit(f"no event log at {db}")
     async with await open_sqlite(db) as store:
-        records = (await store.read_stream(stream) if stream else await store.read_all())
+        records = await store.read_stream(stream) if stream else await store.read_all()
     for record in records:
         print(json.dumps(to_json_line(record)), file=out)  # type: ignore[arg-type]
     return 0
 
 
 def cmd_log(args: argparse.Namespace) -> int:
+    if not Path(args.db).exists():
+        raise SystemExit(f"no event log at {args.db}")
     if args.output:
         with open(args.output, "w") as out:
             return asyncio.run(_export(args.db, args.stream, out))
@@ -196,8 +203,13 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "serve":
-            asyncio.run(serve(ServeConfig(db=Path(args.db), listen=args.listen,
-                                          max_operations=args.max_operations)))
+            asyncio.run(
+                serve(
+                    ServeConfig(
+                        db=Path(args.db), listen=args.listen, max_operations=args.max_operations
+                    )
+                )
+            )
             return 0
         handler = {"run": cmd_run, "ops": cmd_ops, "log": cmd_log}[args.command]
         return handler(args)

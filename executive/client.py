@@ -7,15 +7,14 @@ from collections.abc import Callable
 from pathlib import Path
 
 import grpc
-from google.longrunning import operations_pb2
-from google.protobuf import json_format, text_format
-
 from executive_pb.intrinsic.executive import (
     behavior_tree_pb2,
-    executive_service_pb2 as pb,
-    executive_service_pb2_grpc as pb_grpc,
     run_metadata_pb2,
 )
+from executive_pb.intrinsic.executive import executive_service_pb2 as pb
+from executive_pb.intrinsic.executive import executive_service_pb2_grpc as pb_grpc
+from google.longrunning import operations_pb2
+from google.protobuf import json_format, text_format
 
 S = run_metadata_pb2.RunMetadata.State
 STOPPED = frozenset({S.SUSPENDED, S.SUCCEEDED, S.FAILED, S.CANCELED})
@@ -83,16 +82,22 @@ class ExecutiveClient:
         self.stub.CancelOperation(operations_pb2.CancelOperationRequest(name=name))
 
     def reset(self, name: str, keep_blackboard: bool = False) -> None:
-        self.stub.ResetOperation(pb.ResetOperationRequest(name=name,
-                                                          keep_blackboard=keep_blackboard))
+        self.stub.ResetOperation(
+            pb.ResetOperationRequest(name=name, keep_blackboard=keep_blackboard)
+        )
 
     def delete(self, name: str) -> None:
         self.stub.DeleteOperation(operations_pb2.DeleteOperationRequest(name=name))
 
-    def wait_for(self, name: str, predicate: Callable[[operations_pb2.Operation], bool], *,
-                 timeout: float = 60.0, poll: float = 0.05,
-                 on_poll: Callable[[operations_pb2.Operation], None] | None = None
-                 ) -> operations_pb2.Operation:
+    def wait_for(
+        self,
+        name: str,
+        predicate: Callable[[operations_pb2.Operation], bool],
+        *,
+        timeout: float = 60.0,
+        poll: float = 0.05,
+        on_poll: Callable[[operations_pb2.Operation], None] | None = None,
+    ) -> operations_pb2.Operation:
         """Poll GetOperation until `predicate` holds (or raise TimeoutError)."""
         deadline = time.monotonic() + timeout
         while True:
@@ -102,8 +107,9 @@ class ExecutiveClient:
             if predicate(op):
                 return op
             if time.monotonic() > deadline:
-                raise TimeoutError(f"operation {name} is still "
-                                   f"{S.Name(state_of(op))} after {timeout} s")
+                raise TimeoutError(
+                    f"operation {name} is still {S.Name(state_of(op))} after {timeout} s"
+                )
             time.sleep(poll)
 
     def wait_stopped(self, name: str, **kwargs: object) -> operations_pb2.Operation:

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from executive_pb.executive.v1 import events_pb2
 from google.protobuf import json_format, message_factory
 from google.protobuf.message import Message
 
 from eventstore import NewEvent, StoredEvent
-from executive_pb.executive.v1 import events_pb2
 
 _TYPES: dict[str, type[Message]] = {
     name: message_factory.GetMessageClass(desc)
@@ -21,8 +21,7 @@ class UnknownEventTypeError(ValueError):
 
 
 def encode(event: Message) -> NewEvent:
-    return NewEvent(type=event.DESCRIPTOR.name,
-                    data=event.SerializeToString(deterministic=True))
+    return NewEvent(type=event.DESCRIPTOR.name, data=event.SerializeToString(deterministic=True))
 
 
 def encode_all(events: Iterable[Message]) -> list[NewEvent]:

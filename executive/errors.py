@@ -14,10 +14,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from google.rpc import code_pb2
-
 from executive_pb.intrinsic.executive import run_metadata_pb2
 from executive_pb.intrinsic.status import extended_status_pb2
+from google.rpc import code_pb2
 
 RunState = run_metadata_pb2.RunMetadata.State
 ExtendedStatus = extended_status_pb2.ExtendedStatus

@@ -18,31 +18,33 @@ CANCELLABLE = frozenset({S.PREPARING, S.RUNNING, S.SUSPENDING, S.SUSPENDED})
 WAITING = frozenset({S.ACCEPTED, S.SUSPENDED, S.SUCCEEDED, S.FAILED, S.CANCELED})
 TERMINAL = frozenset({S.SUCCEEDED, S.FAILED, S.CANCELED})
 
-TRANSITIONS: frozenset[tuple[int, int]] = frozenset({
-    (NONE, S.ACCEPTED),
-    (S.ACCEPTED, S.PREPARING),
-    (S.PREPARING, S.RUNNING),
-    (S.PREPARING, S.FAILED),
-    (S.PREPARING, S.CANCELING),
-    (S.RUNNING, S.SUSPENDING),
-    (S.RUNNING, S.SUCCEEDED),
-    (S.RUNNING, S.FAILED),
-    (S.RUNNING, S.CANCELING),
-    (S.SUSPENDING, S.SUSPENDED),
-    (S.SUSPENDING, S.SUCCEEDED),
-    (S.SUSPENDING, S.FAILED),
-    (S.SUSPENDING, S.CANCELING),
-    (S.SUSPENDED, S.RUNNING),
-    (S.SUSPENDED, S.CANCELING),
-    (S.CANCELING, S.CANCELED),
-    (S.CANCELING, S.SUCCEEDED),
-    (S.CANCELING, S.FAILED),
-    *((w, S.ACCEPTED) for w in WAITING),  # ResetOperation
-    # Recovery after a restart mid-run.
-    (S.PREPARING, S.SUSPENDED),
-    (S.RUNNING, S.SUSPENDED),
-    (S.SUSPENDING, S.SUSPENDED),
-})
+TRANSITIONS: frozenset[tuple[int, int]] = frozenset(
+    {
+        (NONE, S.ACCEPTED),
+        (S.ACCEPTED, S.PREPARING),
+        (S.PREPARING, S.RUNNING),
+        (S.PREPARING, S.FAILED),
+        (S.PREPARING, S.CANCELING),
+        (S.RUNNING, S.SUSPENDING),
+        (S.RUNNING, S.SUCCEEDED),
+        (S.RUNNING, S.FAILED),
+        (S.RUNNING, S.CANCELING),
+        (S.SUSPENDING, S.SUSPENDED),
+        (S.SUSPENDING, S.SUCCEEDED),
+        (S.SUSPENDING, S.FAILED),
+        (S.SUSPENDING, S.CANCELING),
+        (S.SUSPENDED, S.RUNNING),
+        (S.SUSPENDED, S.CANCELING),
+        (S.CANCELING, S.CANCELED),
+        (S.CANCELING, S.SUCCEEDED),
+        (S.CANCELING, S.FAILED),
+        *((w, S.ACCEPTED) for w in WAITING),  # ResetOperation
+        # Recovery after a restart mid-run.
+        (S.PREPARING, S.SUSPENDED),
+        (S.RUNNING, S.SUSPENDED),
+        (S.SUSPENDING, S.SUSPENDED),
+    }
+)
 
 # Which states each command accepts (wire contract §5.3).
 ALLOWED: dict[str, frozenset[int]] = {

@@ -13,6 +13,9 @@ import logging
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import run_metadata_pb2
+from executive_pb.intrinsic.status import extended_status_pb2
 from google.protobuf import any_pb2, timestamp_pb2
 from google.protobuf.message import Message
 from google.rpc import code_pb2
@@ -26,9 +29,6 @@ from executive import codec
 from executive.aggregate import OperationState, evolve, stream_name, transition
 from executive.errors import ExecutiveError
 from executive.views import run_metadata
-from executive_pb.executive.v1 import events_pb2 as ev
-from executive_pb.intrinsic.executive import run_metadata_pb2
-from executive_pb.intrinsic.status import extended_status_pb2
 from skills import SkillCanceled, SkillContext, SkillError, SkillRegistry, skill_status
 
 if TYPE_CHECKING:
@@ -48,8 +48,9 @@ SKILL_TIMED_OUT = 101
 class Operation:
     """A live operation and the tasks running its skills."""
 
-    def __init__(self, state: OperationState, *, store: Recorder, skills: SkillRegistry,
-                 clock: Clock) -> None:
+    def __init__(
+        self, state: OperationState, *, store: Recorder, skills: SkillRegistry, clock: Clock
+    ) -> None:
         self.state = state
         self._store = store
         self._skills = skills
@@ -75,12 +76,13 @@ class Operation:
         assert self._view is not None
         return self._view
 
-    async def wait(self, predicate: Callable[[OperationState], bool], timeout: float) -> bool:
-        """Wait until `predicate(state)` holds for committed state, at most `timeout` s."""
+    async def wait(self, predicate: Callable[[OperationState], bool], seconds: float) -> bool:
+        """Wait until `predicate(state)` holds for committed state, at most `seconds`."""
         async with self._changed:
             try:
                 await asyncio.wait_for(
-                    self._changed.wait_for(lambda: predicate(self.state)), timeout)
+                    self._changed.wait_for(lambda: predicate(self.state)), seconds
+                )
             except TimeoutError:
                 return False
         return True
@@ -167,7 +169,8 @@ class Operation:
         elif root.state == NodeState.FAILED:
             emit(self._failure(now, root.status))
         elif root.state == NodeState.CANCELED or (
-                s.state == S.CANCELING and root.state == NodeState.ACCEPTED):
+            s.state == S.CANCELING and root.state == NodeState.ACCEPTED
+        ):
             emit(transition(s, S.CANCELED, now, reason="every running node has stopped"))
         elif s.state == S.RUNNING and any(isinstance(e, ev.SuspendRequested) for e in ticked):
             reason = next(e.reason for e in ticked if isinstance(e, ev.SuspendRequested))
@@ -184,11 +187,13 @@ class Operation:
         expression = s.tree.return_value_expression
         if expression:
             try:
-                event.result.CopyFrom(
-                    compile_expression(expression).evaluate_any(s.run.scope()))
+                event.result.CopyFrom(compile_expression(expression).evaluate_any(s.run.scope()))
             except CelError as exc:
-                status = node_status(f"return_value_expression failed: {exc}",
-                                     tree_id=s.tree.tree_id, node_id=s.root[1])
+                status = node_status(
+                    f"return_value_expression failed: {exc}",
+                    tree_id=s.tree.tree_id,
+                    node_id=s.root[1],
+                )
                 return self._failure(now, status)
         return event
 
@@ -246,7 +251,9 @@ class Operation:
         context = SkillContext(call_id=call.call_id, skill_id=call.skill_id)
         if call.cancel_requested:
             context.cancel_requested.set()
-        task = asyncio.create_task(self._run_call(call, context), name=f"{self.name}/{call.call_id}")
+        task = asyncio.create_task(
+            self._run_call(call, context), name=f"{self.name}/{call.call_id}"
+        )
         self._calls[call.call_id] = (task, context)
 
     def resume_interrupted_calls(self) -> None:
@@ -279,16 +286,19 @@ class Operation:
         except SkillError as exc:
             return ev.SkillCallFinished(outcome=Outcome.OUTCOME_FAILED, status=exc.status)
         except TimeoutError:
-            status = skill_status(f"skill {call.skill_id} timed out after {timeout} s",
-                                  code=SKILL_TIMED_OUT)
-            return ev.SkillCallFinished(outcome=Outcome.OUTCOME_FAILED, status=status,
-                                        timed_out=True)
+            status = skill_status(
+                f"skill {call.skill_id} timed out after {timeout} s", code=SKILL_TIMED_OUT
+            )
+            return ev.SkillCallFinished(
+                outcome=Outcome.OUTCOME_FAILED, status=status, timed_out=True
+            )
         except asyncio.CancelledError:
             raise
         except Exception as exc:  # a skill bug must fail its node, not the executive
             log.exception("skill %s raised", call.skill_id)
-            status = skill_status(f"skill {call.skill_id} raised {type(exc).__name__}: {exc}",
-                                  code=SKILL_RAISED)
+            status = skill_status(
+                f"skill {call.skill_id} raised {type(exc).__name__}: {exc}", code=SKILL_RAISED
+            )
             return ev.SkillCallFinished(outcome=Outcome.OUTCOME_FAILED, status=status)
         finished = ev.SkillCallFinished(outcome=Outcome.OUTCOME_SUCCEEDED)
         if result is not None:

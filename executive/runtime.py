@@ -45,13 +45,17 @@ class RunningExecutive:
         await self.app.store.close()
 
 
-async def start_executive(config: ServeConfig, skills: SkillRegistry | None = None
-                          ) -> RunningExecutive:
+async def start_executive(
+    config: ServeConfig, skills: SkillRegistry | None = None
+) -> RunningExecutive:
     """Open (and upgrade) the log, rebuild every operation, start serving."""
     store = await open_sqlite(config.db)
     try:
-        app = Executive(store, skills or default_skills(),
-                        config=ExecutiveConfig(max_operations=config.max_operations))
+        app = Executive(
+            store,
+            skills or default_skills(),
+            config=ExecutiveConfig(max_operations=config.max_operations),
+        )
         await app.start()
         server, port = await build_server(app, config.listen)
         await server.start()
@@ -83,8 +87,9 @@ class EmbeddedExecutive:
         self._config = config
         self._skills = skills
         self._loop = asyncio.new_event_loop()
-        self._thread = threading.Thread(target=self._loop.run_forever, daemon=True,
-                                        name="embedded-executive")
+        self._thread = threading.Thread(
+            target=self._loop.run_forever, daemon=True, name="embedded-executive"
+        )
         self._running: RunningExecutive | None = None
 
     @property
@@ -95,7 +100,8 @@ class EmbeddedExecutive:
     def start(self) -> EmbeddedExecutive:
         self._thread.start()
         future = asyncio.run_coroutine_threadsafe(
-            start_executive(self._config, self._skills), self._loop)
+            start_executive(self._config, self._skills), self._loop
+        )
         self._running = future.result(timeout=60)
         return self
 

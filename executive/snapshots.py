@@ -5,13 +5,13 @@ from __future__ import annotations
 import uuid
 from collections.abc import Callable
 
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import blackboard_service_pb2 as bb
 from google.protobuf import timestamp_pb2
 
 from eventstore import ANY_VERSION, Recorder
 from executive import codec
 from executive.errors import OperationNotFoundError
-from executive_pb.executive.v1 import events_pb2 as ev
-from executive_pb.intrinsic.executive import blackboard_service_pb2 as bb
 
 SNAPSHOT_STREAM = "blackboard-snapshots"
 MAX_PAGE = 200
@@ -45,12 +45,22 @@ class SnapshotBook:
         for event in events:
             self._evolve(event)
 
-    async def create(self, operation: str, display_name: str, source: int,
-                     values: list[ev.BlackboardValueSet],
-                     record: ev.CommandRecorded) -> bb.BlackboardSnapshot:
+    async def create(
+        self,
+        operation: str,
+        display_name: str,
+        source: int,
+        values: list[ev.BlackboardValueSet],
+        record: ev.CommandRecorded,
+    ) -> bb.BlackboardSnapshot:
         created = ev.BlackboardSnapshotCreated(
-            handle=str(uuid.uuid4()), display_name=display_name, operation_name=operation,
-            snapshot_source=source, values=values, at=self._clock())
+            handle=str(uuid.uuid4()),
+            display_name=display_name,
+            operation_name=operation,
+            snapshot_source=source,
+            values=values,
+            at=self._clock(),
+        )
         record.accepted = True
         record.at.CopyFrom(created.at)
         await self._append(record, created)
@@ -72,14 +82,16 @@ class SnapshotBook:
         size = MAX_PAGE if page_size <= 0 else min(page_size, MAX_PAGE)
         ordered = sorted(self._snapshots.values(), key=lambda s: (s.at.ToNanoseconds(), s.handle))
         start = int(page_token) if page_token.isdigit() else 0
-        chunk = ordered[start:start + size]
+        chunk = ordered[start : start + size]
         token = str(start + size) if start + size < len(ordered) else ""
         return [self.describe(s) for s in chunk], token
 
     @staticmethod
     def describe(created: ev.BlackboardSnapshotCreated) -> bb.BlackboardSnapshot:
         return bb.BlackboardSnapshot(
-            handle=created.handle, display_name=created.display_name, save_time=created.at,
+            handle=created.handle,
+            display_name=created.display_name,
+            save_time=created.at,
             estimated_size_bytes=sum(v.ByteSize() for v in created.values),
             snapshot_source=created.snapshot_source,  # type: ignore[arg-type]
         )

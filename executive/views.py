@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+from executive_pb.intrinsic.executive import (
+    behavior_tree_pb2,
+    executive_execution_mode_pb2,
+    run_metadata_pb2,
+    run_response_pb2,
+)
 from google.longrunning import operations_pb2
 from google.protobuf import any_pb2, field_mask_pb2
 from google.rpc import code_pb2, status_pb2
@@ -10,12 +16,6 @@ from bt.render import render_tree
 from executive.aggregate import OperationState
 from executive.errors import InvalidRequestError
 from executive.lifecycle import TERMINAL
-from executive_pb.intrinsic.executive import (
-    behavior_tree_pb2,
-    executive_execution_mode_pb2,
-    run_metadata_pb2,
-    run_response_pb2,
-)
 
 S = run_metadata_pb2.RunMetadata.State
 RunMetadata = run_metadata_pb2.RunMetadata
@@ -72,8 +72,9 @@ def operation(s: OperationState, metadata: RunMetadata | None) -> operations_pb2
     elif s.state == S.FAILED:
         op.error.CopyFrom(failure_status(s))
     elif s.state == S.CANCELED:
-        op.error.CopyFrom(status_pb2.Status(code=code_pb2.CANCELLED,
-                                            message=f"operation {s.name} was canceled"))
+        op.error.CopyFrom(
+            status_pb2.Status(code=code_pb2.CANCELLED, message=f"operation {s.name} was canceled")
+        )
     return op
 
 
@@ -101,11 +102,14 @@ def masked(metadata: RunMetadata, mask: field_mask_pb2.FieldMask) -> RunMetadata
     if not mask.paths:
         return None
     if not mask.IsValidForDescriptor(RunMetadata.DESCRIPTOR):
-        bad = [p for p in mask.paths
-               if not field_mask_pb2.FieldMask(paths=[p]).IsValidForDescriptor(
-                   RunMetadata.DESCRIPTOR)]
-        raise InvalidRequestError(f"metadata_fieldmask: invalid path(s) for RunMetadata: "
-                                  f"{', '.join(bad)}")
+        bad = [
+            p
+            for p in mask.paths
+            if not field_mask_pb2.FieldMask(paths=[p]).IsValidForDescriptor(RunMetadata.DESCRIPTOR)
+        ]
+        raise InvalidRequestError(
+            f"metadata_fieldmask: invalid path(s) for RunMetadata: {', '.join(bad)}"
+        )
     out = RunMetadata()
     mask.MergeMessage(metadata, out)
     return out

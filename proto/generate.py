@@ -61,8 +61,11 @@ def check() -> int:
         fresh = Path(tmp)
         generate(fresh)
         want, have = _generated(fresh), _generated(PROTO_ROOT)
-        stale = sorted(k for k in want.keys() | have.keys()
-                       if k not in want or k not in have or not filecmp.cmp(want[k], have[k], shallow=False))
+        stale = sorted(
+            k
+            for k in want.keys() | have.keys()
+            if k not in want or k not in have or not filecmp.cmp(want[k], have[k], shallow=False)
+        )
     for name in stale:
         print(f"stale generated file: proto/{name}", file=sys.stderr)
     if stale:

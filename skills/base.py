@@ -15,9 +15,8 @@ from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-from google.protobuf.message import Message
-
 from executive_pb.intrinsic.status import extended_status_pb2
+from google.protobuf.message import Message
 
 ExtendedStatus = extended_status_pb2.ExtendedStatus
 
@@ -36,8 +35,9 @@ class SkillCanceled(Exception):
     """The skill stopped because cancellation was requested."""
 
 
-def skill_status(title: str, *, code: int, message: str = "", component: str = COMPONENT
-                 ) -> ExtendedStatus:
+def skill_status(
+    title: str, *, code: int, message: str = "", component: str = COMPONENT
+) -> ExtendedStatus:
     """An error status as skills report it."""
     status = ExtendedStatus(title=title, severity=ExtendedStatus.ERROR)
     status.status_code.component = component

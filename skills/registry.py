@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from executive_pb.executive.v1 import skill_catalog_pb2
 from google.protobuf import descriptor_pb2
 from google.protobuf.descriptor import FileDescriptor
 
-from executive_pb.executive.v1 import skill_catalog_pb2
 from skills.base import Skill
 
 
@@ -54,14 +54,17 @@ class SkillRegistry:
     def describe(self, skill_id: str) -> skill_catalog_pb2.SkillDescription:
         skill = self.get(skill_id)
         desc = skill_catalog_pb2.SkillDescription(
-            id=skill.id, description=skill.description,
+            id=skill.id,
+            description=skill.description,
             safely_repeatable=skill.safely_repeatable,
         )
         files: list[FileDescriptor] = []
         for message in (skill.parameter_type, skill.return_type):
             if message is not None:
                 files.append(message.DESCRIPTOR.file)
-        desc.parameter_type = skill.parameter_type.DESCRIPTOR.full_name if skill.parameter_type else ""
+        desc.parameter_type = (
+            skill.parameter_type.DESCRIPTOR.full_name if skill.parameter_type else ""
+        )
         desc.return_type = skill.return_type.DESCRIPTOR.full_name if skill.return_type else ""
         desc.descriptors.CopyFrom(_file_set(files))
         return desc

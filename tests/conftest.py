@@ -6,11 +6,11 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from executive_pb.intrinsic.executive import behavior_tree_pb2
 from google.protobuf import duration_pb2, text_format, wrappers_pb2
 
 from executive.client import ExecutiveClient
 from executive.runtime import EmbeddedExecutive, ServeConfig
-from executive_pb.intrinsic.executive import behavior_tree_pb2
 
 BehaviorTree = behavior_tree_pb2.BehaviorTree
 
@@ -65,23 +65,35 @@ def task(skill: str, *, params: str = "", name: str = "", extra: str = "") -> st
 def wait(seconds: float, name: str = "") -> str:
     d = duration_pb2.Duration()
     d.FromNanoseconds(int(seconds * 1e9))
-    return task("executive.wait", name=name, params=(
-        "[type.googleapis.com/google.protobuf.Duration] "
-        f"{{ seconds: {d.seconds} nanos: {d.nanos} }}"))
+    return task(
+        "executive.wait",
+        name=name,
+        params=(
+            "[type.googleapis.com/google.protobuf.Duration] "
+            f"{{ seconds: {d.seconds} nanos: {d.nanos} }}"
+        ),
+    )
 
 
 def fail(title: str, name: str = "") -> str:
     assert '"' not in title
-    return task("executive.fail", name=name,
-                params=f'[type.googleapis.com/google.protobuf.StringValue] {{ value: "{title}" }}')
+    return task(
+        "executive.fail",
+        name=name,
+        params=f'[type.googleapis.com/google.protobuf.StringValue] {{ value: "{title}" }}',
+    )
 
 
 def log(text: str, *, name: str = "", into: str = "") -> str:
     extra = f'return_value_name: "{into}"' if into else ""
-    return task("executive.log", name=name, extra=extra,
-                params=f'[type.googleapis.com/google.protobuf.StringValue] {{ value: "{text}" }}')
+    return task(
+        "executive.log",
+        name=name,
+        extra=extra,
+        params=f'[type.googleapis.com/google.protobuf.StringValue] {{ value: "{text}" }}',
+    )
 
 
 NOOP = task("executive.noop")
 
-__all__ = ["Cell", "tree", "task", "wait", "fail", "log", "NOOP", "wrappers_pb2"]
+__all__ = ["NOOP", "Cell", "fail", "log", "task", "tree", "wait", "wrappers_pb2"]

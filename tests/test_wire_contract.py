@@ -14,8 +14,12 @@ CHECKER = ROOT.parent / "shared" / "spec" / "check_wire_contract.py"
 
 @pytest.mark.skipif(not CHECKER.exists(), reason="shared/spec is not beside the checkout")
 def test_protos_match_the_wire_contract() -> None:
-    out = subprocess.run([sys.executable, str(CHECKER), "--proto-root", str(ROOT / "proto")],
-                         capture_output=True, text=True, timeout=120)
+    out = subprocess.run(
+        [sys.executable, str(CHECKER), "--proto-root", str(ROOT / "proto")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     last = out.stdout.strip().splitlines()[-1]
     assert out.returncode == 0, out.stdout + out.stderr
     assert last.endswith(" 0 errors"), last
@@ -23,6 +27,10 @@ def test_protos_match_the_wire_contract() -> None:
 
 
 def test_generated_code_is_current() -> None:
-    out = subprocess.run([sys.executable, str(ROOT / "proto" / "generate.py"), "--check"],
-                         capture_output=True, text=True, timeout=120)
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "proto" / "generate.py"), "--check"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert out.returncode == 0, out.stderr

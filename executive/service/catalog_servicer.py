@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import grpc
+from executive_pb.executive.v1 import skill_catalog_pb2 as pb
+from executive_pb.executive.v1 import skill_catalog_pb2_grpc as pb_grpc
 from google.rpc import code_pb2
 
 from executive.errors import ExecutiveError
 from executive.service.errors import translate_errors
-from executive_pb.executive.v1 import skill_catalog_pb2 as pb, skill_catalog_pb2_grpc as pb_grpc
 from skills import SkillRegistry, UnknownSkillError
 
 
@@ -20,13 +21,15 @@ class SkillCatalogServicer(pb_grpc.SkillCatalogServicer):
         self.skills = skills
 
     @translate_errors
-    async def ListSkills(self, request: pb.ListSkillsRequest,
-                         context: grpc.aio.ServicerContext) -> pb.ListSkillsResponse:
+    async def ListSkills(
+        self, request: pb.ListSkillsRequest, context: grpc.aio.ServicerContext
+    ) -> pb.ListSkillsResponse:
         return pb.ListSkillsResponse(skills=self.skills.catalog())
 
     @translate_errors
-    async def GetSkill(self, request: pb.GetSkillRequest,
-                       context: grpc.aio.ServicerContext) -> pb.SkillDescription:
+    async def GetSkill(
+        self, request: pb.GetSkillRequest, context: grpc.aio.ServicerContext
+    ) -> pb.SkillDescription:
         try:
             return self.skills.describe(request.id)
         except UnknownSkillError as exc:

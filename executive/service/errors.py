@@ -32,8 +32,9 @@ def to_status(exc: ExecutiveError) -> status_pb2.Status:
 
 
 def internal_status(exc: BaseException) -> status_pb2.Status:
-    extended = ExtendedStatus(title=f"internal error: {type(exc).__name__}",
-                              severity=ExtendedStatus.ERROR)
+    extended = ExtendedStatus(
+        title=f"internal error: {type(exc).__name__}", severity=ExtendedStatus.ERROR
+    )
     extended.status_code.component = COMPONENT
     extended.status_code.code = CODE_INTERNAL
     detail = any_pb2.Any()

@@ -5,6 +5,12 @@ from __future__ import annotations
 import asyncio
 
 import grpc
+from executive_pb.intrinsic.executive import (
+    behavior_tree_pb2,
+    run_metadata_pb2,
+)
+from executive_pb.intrinsic.executive import executive_service_pb2 as pb
+from executive_pb.intrinsic.executive import executive_service_pb2_grpc as pb_grpc
 from google.longrunning import operations_pb2
 from google.protobuf import empty_pb2
 
@@ -15,17 +21,10 @@ from executive.lifecycle import TERMINAL
 from executive.operation import Operation
 from executive.service.actor import actor_of
 from executive.service.errors import translate_errors
-from executive_pb.intrinsic.executive import (
-    behavior_tree_pb2,
-    executive_service_pb2 as pb,
-    executive_service_pb2_grpc as pb_grpc,
-    run_metadata_pb2,
-)
 
 DEFAULT_WAIT_S = 3600.0
 DEADLINE_MARGIN_S = 0.25  # WaitOperation answers this long before the caller's deadline
-CONTROLS_LATER = ("is part of the operator controls, which this version does not implement "
-                  "yet")
+CONTROLS_LATER = "is part of the operator controls, which this version does not implement yet"
 
 
 def _op(op: Operation) -> operations_pb2.Operation:
@@ -37,39 +36,46 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
         self.app = app
 
     @translate_errors
-    async def CreateOperation(self, request: pb.CreateOperationRequest,
-                              context: grpc.aio.ServicerContext) -> operations_pb2.Operation:
+    async def CreateOperation(
+        self, request: pb.CreateOperationRequest, context: grpc.aio.ServicerContext
+    ) -> operations_pb2.Operation:
         actor = actor_of(context)
         kind = request.WhichOneof("runnable_type")
         if kind != "behavior_tree":
-            error = (PreconditionError("process_id: process assets are not supported by this "
-                                       "executive; upload the behavior_tree instead")
-                     if kind == "process_id" else
-                     InvalidRequestError("runnable_type: set behavior_tree"))
+            error = (
+                PreconditionError(
+                    "process_id: process assets are not supported by this "
+                    "executive; upload the behavior_tree instead"
+                )
+                if kind == "process_id"
+                else InvalidRequestError("runnable_type: set behavior_tree")
+            )
             await self.app.record_rejection(actor.record("CreateOperation", request), error)
             raise error
         return _op(await self.app.create(request.behavior_tree, actor, request))
 
     @translate_errors
-    async def ListOperations(self, request: operations_pb2.ListOperationsRequest,
-                             context: grpc.aio.ServicerContext
-                             ) -> operations_pb2.ListOperationsResponse:
+    async def ListOperations(
+        self, request: operations_pb2.ListOperationsRequest, context: grpc.aio.ServicerContext
+    ) -> operations_pb2.ListOperationsResponse:
         return operations_pb2.ListOperationsResponse(operations=[_op(op) for op in self.app.list()])
 
     @translate_errors
-    async def GetOperation(self, request: operations_pb2.GetOperationRequest,
-                           context: grpc.aio.ServicerContext) -> operations_pb2.Operation:
+    async def GetOperation(
+        self, request: operations_pb2.GetOperationRequest, context: grpc.aio.ServicerContext
+    ) -> operations_pb2.Operation:
         return _op(self.app.get(request.name))
 
     @translate_errors
-    async def GetOperationMetadata(self, request: pb.GetOperationMetadataRequest,
-                                   context: grpc.aio.ServicerContext
-                                   ) -> run_metadata_pb2.RunMetadata:
+    async def GetOperationMetadata(
+        self, request: pb.GetOperationMetadataRequest, context: grpc.aio.ServicerContext
+    ) -> run_metadata_pb2.RunMetadata:
         return self.app.get(request.name).metadata()
 
     @translate_errors
-    async def GetOperationView(self, request: pb.GetOperationViewRequest,
-                               context: grpc.aio.ServicerContext) -> operations_pb2.Operation:
+    async def GetOperationView(
+        self, request: pb.GetOperationViewRequest, context: grpc.aio.ServicerContext
+    ) -> operations_pb2.Operation:
         op = self.app.get(request.name)
         metadata: run_metadata_pb2.RunMetadata | None = op.metadata()
         kind = request.WhichOneof("view_type")
@@ -80,30 +86,39 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
         return views.operation(op.state, metadata)
 
     @translate_errors
-    async def DeleteOperation(self, request: operations_pb2.DeleteOperationRequest,
-                              context: grpc.aio.ServicerContext) -> empty_pb2.Empty:
-        await self.app.command(request.name, "DeleteOperation", request, actor_of(context),
-                               aggregate.decide_delete)
+    async def DeleteOperation(
+        self, request: operations_pb2.DeleteOperationRequest, context: grpc.aio.ServicerContext
+    ) -> empty_pb2.Empty:
+        await self.app.command(
+            request.name, "DeleteOperation", request, actor_of(context), aggregate.decide_delete
+        )
         return empty_pb2.Empty()
 
     @translate_errors
-    async def StartOperation(self, request: pb.StartOperationRequest,
-                             context: grpc.aio.ServicerContext) -> operations_pb2.Operation:
+    async def StartOperation(
+        self, request: pb.StartOperationRequest, context: grpc.aio.ServicerContext
+    ) -> operations_pb2.Operation:
         return _op(await self.app.start_operation(request.name, request, actor_of(context)))
 
     @translate_errors
-    async def CancelOperation(self, request: operations_pb2.CancelOperationRequest,
-                              context: grpc.aio.ServicerContext) -> empty_pb2.Empty:
-        await self.app.command(request.name, "CancelOperation", request, actor_of(context),
-                               aggregate.decide_cancel)
+    async def CancelOperation(
+        self, request: operations_pb2.CancelOperationRequest, context: grpc.aio.ServicerContext
+    ) -> empty_pb2.Empty:
+        await self.app.command(
+            request.name, "CancelOperation", request, actor_of(context), aggregate.decide_cancel
+        )
         return empty_pb2.Empty()
 
     @translate_errors
-    async def WaitOperation(self, request: operations_pb2.WaitOperationRequest,
-                            context: grpc.aio.ServicerContext) -> operations_pb2.Operation:
+    async def WaitOperation(
+        self, request: operations_pb2.WaitOperationRequest, context: grpc.aio.ServicerContext
+    ) -> operations_pb2.Operation:
         op = self.app.get(request.name)
-        timeout = (request.timeout.ToTimedelta().total_seconds()
-                   if request.HasField("timeout") else DEFAULT_WAIT_S)
+        timeout = (
+            request.timeout.ToTimedelta().total_seconds()
+            if request.HasField("timeout")
+            else DEFAULT_WAIT_S
+        )
         remaining = context.time_remaining()
         if remaining is not None:
             timeout = min(timeout, max(remaining - DEADLINE_MARGIN_S, 0.0))
@@ -112,68 +127,85 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
         return _op(op)
 
     @translate_errors
-    async def SuspendOperation(self, request: pb.SuspendOperationRequest,
-                               context: grpc.aio.ServicerContext) -> empty_pb2.Empty:
-        await self.app.command(request.name, "SuspendOperation", request, actor_of(context),
-                               aggregate.decide_suspend)
+    async def SuspendOperation(
+        self, request: pb.SuspendOperationRequest, context: grpc.aio.ServicerContext
+    ) -> empty_pb2.Empty:
+        await self.app.command(
+            request.name, "SuspendOperation", request, actor_of(context), aggregate.decide_suspend
+        )
         return empty_pb2.Empty()
 
     @translate_errors
-    async def ResumeOperation(self, request: pb.ResumeOperationRequest,
-                              context: grpc.aio.ServicerContext) -> operations_pb2.Operation:
+    async def ResumeOperation(
+        self, request: pb.ResumeOperationRequest, context: grpc.aio.ServicerContext
+    ) -> operations_pb2.Operation:
         op = await self.app.command(
-            request.name, "ResumeOperation", request, actor_of(context),
-            lambda s, now: aggregate.decide_resume(s, request, now))
+            request.name,
+            "ResumeOperation",
+            request,
+            actor_of(context),
+            lambda s, now: aggregate.decide_resume(s, request, now),
+        )
         op.resume_interrupted_calls()
         return _op(op)
 
     @translate_errors
-    async def ResetOperation(self, request: pb.ResetOperationRequest,
-                             context: grpc.aio.ServicerContext) -> empty_pb2.Empty:
+    async def ResetOperation(
+        self, request: pb.ResetOperationRequest, context: grpc.aio.ServicerContext
+    ) -> empty_pb2.Empty:
         await self.app.command(
-            request.name, "ResetOperation", request, actor_of(context),
-            lambda s, now: aggregate.decide_reset(s, request.keep_blackboard, now))
+            request.name,
+            "ResetOperation",
+            request,
+            actor_of(context),
+            lambda s, now: aggregate.decide_reset(s, request.keep_blackboard, now),
+        )
         return empty_pb2.Empty()
 
-    async def _later(self, command: str, request: object, context: grpc.aio.ServicerContext,
-                     name: str) -> None:
+    async def _later(
+        self, command: str, request: object, context: grpc.aio.ServicerContext, name: str
+    ) -> None:
         self.app.get(name)  # an unknown operation is still NOT_FOUND
         raise NotImplementedYetError(f"{command} {CONTROLS_LATER}")
 
     @translate_errors
-    async def ForceAbandonOperation(self, request: pb.ForceAbandonOperationRequest,
-                                    context: grpc.aio.ServicerContext) -> empty_pb2.Empty:
+    async def ForceAbandonOperation(
+        self, request: pb.ForceAbandonOperationRequest, context: grpc.aio.ServicerContext
+    ) -> empty_pb2.Empty:
         await self._later("ForceAbandonOperation", request, context, request.name)
         return empty_pb2.Empty()
 
     @translate_errors
-    async def CreateBreakpoint(self, request: pb.CreateBreakpointRequest,
-                               context: grpc.aio.ServicerContext
-                               ) -> behavior_tree_pb2.BehaviorTree.Breakpoint:
+    async def CreateBreakpoint(
+        self, request: pb.CreateBreakpointRequest, context: grpc.aio.ServicerContext
+    ) -> behavior_tree_pb2.BehaviorTree.Breakpoint:
         await self._later("CreateBreakpoint", request, context, request.name)
         return behavior_tree_pb2.BehaviorTree.Breakpoint()
 
     @translate_errors
-    async def DeleteBreakpoint(self, request: pb.DeleteBreakpointRequest,
-                               context: grpc.aio.ServicerContext) -> empty_pb2.Empty:
+    async def DeleteBreakpoint(
+        self, request: pb.DeleteBreakpointRequest, context: grpc.aio.ServicerContext
+    ) -> empty_pb2.Empty:
         await self._later("DeleteBreakpoint", request, context, request.name)
         return empty_pb2.Empty()
 
     @translate_errors
-    async def DeleteAllBreakpoints(self, request: pb.DeleteAllBreakpointsRequest,
-                                   context: grpc.aio.ServicerContext) -> empty_pb2.Empty:
+    async def DeleteAllBreakpoints(
+        self, request: pb.DeleteAllBreakpointsRequest, context: grpc.aio.ServicerContext
+    ) -> empty_pb2.Empty:
         await self._later("DeleteAllBreakpoints", request, context, request.name)
         return empty_pb2.Empty()
 
     @translate_errors
-    async def ListBreakpoints(self, request: pb.ListBreakpointsRequest,
-                              context: grpc.aio.ServicerContext) -> pb.ListBreakpointsResponse:
+    async def ListBreakpoints(
+        self, request: pb.ListBreakpointsRequest, context: grpc.aio.ServicerContext
+    ) -> pb.ListBreakpointsResponse:
         await self._later("ListBreakpoints", request, context, request.name)
         return pb.ListBreakpointsResponse()
 
     @translate_errors
-    async def SetNodeExecutionSettings(self, request: pb.SetNodeExecutionSettingsRequest,
-                                       context: grpc.aio.ServicerContext
-                                       ) -> pb.SetNodeExecutionSettingsResponse:
+    async def SetNodeExecutionSettings(
+        self, request: pb.SetNodeExecutionSettingsRequest, context: grpc.aio.ServicerContext
+    ) -> pb.SetNodeExecutionSettingsResponse:
         await self._later("SetNodeExecutionSettings", request, context, request.name)
         return pb.SetNodeExecutionSettingsResponse()

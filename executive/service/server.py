@@ -3,13 +3,6 @@
 from __future__ import annotations
 
 import grpc
-from grpc_health.v1 import health, health_pb2, health_pb2_grpc
-from grpc_reflection.v1alpha import reflection
-
-from executive.application import Executive
-from executive.service.blackboard_servicer import BlackboardServicer
-from executive.service.catalog_servicer import SkillCatalogServicer
-from executive.service.executive_servicer import ExecutiveServicer
 from executive_pb.executive.v1 import skill_catalog_pb2, skill_catalog_pb2_grpc
 from executive_pb.intrinsic.executive import (
     blackboard_service_pb2,
@@ -17,6 +10,13 @@ from executive_pb.intrinsic.executive import (
     executive_service_pb2,
     executive_service_pb2_grpc,
 )
+from grpc_health.v1 import health, health_pb2, health_pb2_grpc
+from grpc_reflection.v1alpha import reflection
+
+from executive.application import Executive
+from executive.service.blackboard_servicer import BlackboardServicer
+from executive.service.catalog_servicer import SkillCatalogServicer
+from executive.service.executive_servicer import ExecutiveServicer
 
 SERVICE_NAMES = (
     executive_service_pb2.DESCRIPTOR.services_by_name["ExecutiveService"].full_name,
@@ -29,22 +29,28 @@ MAX_MESSAGE_BYTES = 16 * 1024 * 1024
 
 async def build_server(app: Executive, address: str) -> tuple[grpc.aio.Server, int]:
     """A started-ready (not yet started) server bound to `address`; returns it and its port."""
-    server = grpc.aio.server(options=[
-        ("grpc.max_receive_message_length", MAX_MESSAGE_BYTES),
-        ("grpc.max_send_message_length", MAX_MESSAGE_BYTES),
-    ])
+    server = grpc.aio.server(
+        options=[
+            ("grpc.max_receive_message_length", MAX_MESSAGE_BYTES),
+            ("grpc.max_send_message_length", MAX_MESSAGE_BYTES),
+        ]
+    )
     executive_service_pb2_grpc.add_ExecutiveServiceServicer_to_server(
-        ExecutiveServicer(app), server)
+        ExecutiveServicer(app), server
+    )
     blackboard_service_pb2_grpc.add_ExecutiveBlackboardServicer_to_server(
-        BlackboardServicer(app), server)
+        BlackboardServicer(app), server
+    )
     skill_catalog_pb2_grpc.add_SkillCatalogServicer_to_server(
-        SkillCatalogServicer(app.skills), server)
+        SkillCatalogServicer(app.skills), server
+    )
     health_servicer = health.aio.HealthServicer()
     health_pb2_grpc.add_HealthServicer_to_server(health_servicer, server)
     for name in (*SERVICE_NAMES, ""):
         await health_servicer.set(name, health_pb2.HealthCheckResponse.SERVING)
     reflection.enable_server_reflection(
-        (*SERVICE_NAMES, health.SERVICE_NAME, reflection.SERVICE_NAME), server)
+        (*SERVICE_NAMES, health.SERVICE_NAME, reflection.SERVICE_NAME), server
+    )
     port = server.add_insecure_port(address)
     if port == 0:
         raise OSError(f"cannot listen on {address}")

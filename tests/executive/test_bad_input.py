@@ -6,15 +6,15 @@ import asyncio
 
 import grpc
 import pytest
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import executive_service_pb2 as pb
+from executive_pb.intrinsic.status import extended_status_pb2
 from google.protobuf import any_pb2, wrappers_pb2
 from grpc_status import rpc_status
 
 from eventstore import open_sqlite
 from executive import codec
 from executive.application import EXECUTIVE_STREAM
-from executive_pb.executive.v1 import events_pb2 as ev
-from executive_pb.intrinsic.executive import executive_service_pb2 as pb
-from executive_pb.intrinsic.status import extended_status_pb2
 from tests.conftest import NOOP, Cell, task, tree
 
 BAD_TREES = {
@@ -22,31 +22,50 @@ BAD_TREES = {
     "duplicate node ids": (
         'tree_id: "t" root { sequence { children { id: 4 task { call_behavior { skill_id: '
         '"executive.noop" } } } children { id: 4 task { call_behavior { skill_id: '
-        '"executive.noop" } } } } }', "node 4: duplicate node id"),
-    "unknown skill": ('tree_id: "t" root { id: 1 task { call_behavior { skill_id: "no.such" } } }',
-                      "node 1: unknown skill 'no.such'"),
+        '"executive.noop" } } } } }',
+        "node 4: duplicate node id",
+    ),
+    "unknown skill": (
+        'tree_id: "t" root { id: 1 task { call_behavior { skill_id: "no.such" } } }',
+        "node 1: unknown skill 'no.such'",
+    ),
     "invalid CEL": (
         'tree_id: "t" root { id: 7 branch { if { blackboard { cel_expression: "a +* b" } } '
-        "then " + NOOP + " } }", "node 7"),
+        "then " + NOOP + " } }",
+        "node 7",
+    ),
     "wrong Any type": (
-        'tree_id: "t" root { id: 2 ' + task("executive.wait", params=(
-            '[type.googleapis.com/google.protobuf.StringValue] { value: "x" }'))[1:],
-        "takes google.protobuf.Duration"),
+        'tree_id: "t" root { id: 2 '
+        + task(
+            "executive.wait",
+            params=('[type.googleapis.com/google.protobuf.StringValue] { value: "x" }'),
+        )[1:],
+        "takes google.protobuf.Duration",
+    ),
     "node without type": ('tree_id: "t" root { id: 3 name: "empty" }', "node 3: the node has no"),
     "bad tree id": ('tree_id: "-bad" root ' + NOOP, "tree_id must match"),
     "duplicate tree ids": (
         'tree_id: "t" root { sub_tree { tree { tree_id: "t" root ' + NOOP + " } } }",
-        "used by more than one tree"),
+        "used by more than one tree",
+    ),
     "loop without do": ('tree_id: "t" root { id: 5 loop { max_times: 2 } }', "needs a `do`"),
     "expression unset": (
         'tree_id: "t" root { id: 6 branch { if { blackboard { } } then ' + NOOP + " } }",
-        "no cel_expression"),
+        "no cel_expression",
+    ),
     "selector with both forms": (
-        'tree_id: "t" root { id: 8 selector { children ' + NOOP + " branches { node " + NOOP
-        + " } } }", "both children and branches"),
+        'tree_id: "t" root { id: 8 selector { children '
+        + NOOP
+        + " branches { node "
+        + NOOP
+        + " } } }",
+        "both children and branches",
+    ),
     "uploaded called_tree_state": (
         'tree_id: "t" root { id: 9 task { call_behavior { skill_id: "executive.noop" } '
-        'called_tree_state { } } }', "called_tree_state is output only"),
+        "called_tree_state { } } }",
+        "called_tree_state is output only",
+    ),
 }
 
 

@@ -11,14 +11,20 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def executive(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "executive.cli", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "executive.cli", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 def test_run_then_export_shows_the_whole_run(tmp_path: Path) -> None:
     db = tmp_path / "cli.db"
-    run = executive("run", str(ROOT / "examples" / "hello.textproto"), "--db", str(db),
-                    cwd=tmp_path)
+    run = executive(
+        "run", str(ROOT / "examples" / "hello.textproto"), "--db", str(db), cwd=tmp_path
+    )
     assert run.returncode == 0, run.stdout + run.stderr
     assert "SUCCEEDED" in run.stdout
     export = executive("log", "export", "--db", str(db), cwd=tmp_path)
@@ -32,17 +38,21 @@ def test_run_then_export_shows_the_whole_run(tmp_path: Path) -> None:
     assert all({"treeId", "nodeId", "toState"} <= set(n) for n in nodes)
     assert nodes[-1]["toState"] == "SUCCEEDED"
     # A second run on the same log replaces the finished operation and appends.
-    again = executive("run", str(ROOT / "examples" / "hello.textproto"), "--db", str(db),
-                      cwd=tmp_path)
+    again = executive(
+        "run", str(ROOT / "examples" / "hello.textproto"), "--db", str(db), cwd=tmp_path
+    )
     assert again.returncode == 0, again.stdout + again.stderr
-    events = [json.loads(line) for line in
-              executive("log", "export", "--db", str(db), cwd=tmp_path).stdout.splitlines()]
+    events = [
+        json.loads(line)
+        for line in executive("log", "export", "--db", str(db), cwd=tmp_path).stdout.splitlines()
+    ]
     streams = list(dict.fromkeys(e["stream"] for e in events))
     assert len(streams) == 2
     first = [e for e in events if e["stream"] == streams[0]]
     assert first[-1]["type"] == "OperationDeleted"  # deleting closes the stream, keeps history
-    only_second = executive("log", "export", "--db", str(db), "--stream", streams[1],
-                            cwd=tmp_path).stdout.splitlines()
+    only_second = executive(
+        "log", "export", "--db", str(db), "--stream", streams[1], cwd=tmp_path
+    ).stdout.splitlines()
     assert {json.loads(line)["stream"] for line in only_second} == {streams[1]}
 
 
@@ -57,12 +67,25 @@ def _free_port() -> int:
 def test_serve_and_drive_it_with_ops(tmp_path: Path) -> None:
     address = f"127.0.0.1:{_free_port()}"
     server = subprocess.Popen(
-        [sys.executable, "-m", "executive.cli", "serve", "--db", str(tmp_path / "s.db"),
-         "--listen", address], cwd=tmp_path, stdout=subprocess.PIPE, text=True)
+        [
+            sys.executable,
+            "-m",
+            "executive.cli",
+            "serve",
+            "--db",
+            str(tmp_path / "s.db"),
+            "--listen",
+            address,
+        ],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert "serving on" in server.stdout.readline()  # type: ignore[union-attr]
-        run = executive("run", str(ROOT / "examples" / "hello.textproto"), "--server", address,
-                        cwd=tmp_path)
+        run = executive(
+            "run", str(ROOT / "examples" / "hello.textproto"), "--server", address, cwd=tmp_path
+        )
         assert run.returncode == 0 and "SUCCEEDED" in run.stdout, run.stdout + run.stderr
         listed = executive("ops", "list", "--server", address, cwd=tmp_path)
         assert "SUCCEEDED" in listed.stdout and "hello" in listed.stdout
@@ -73,8 +96,7 @@ def test_serve_and_drive_it_with_ops(tmp_path: Path) -> None:
         bad = executive("ops", "resume", "--server", address, cwd=tmp_path)
         assert bad.returncode == 2 and "FAILED_PRECONDITION" in bad.stderr
         executive("ops", "delete", "--server", address, cwd=tmp_path)
-        assert "ACCEPTED" not in executive("ops", "list", "--server", address,
-                                           cwd=tmp_path).stdout
+        assert "ACCEPTED" not in executive("ops", "list", "--server", address, cwd=tmp_path).stdout
     finally:
         server.terminate()
         assert server.wait(timeout=20) == 0  # SIGTERM stops it gracefully

@@ -7,6 +7,10 @@ import time
 
 import grpc
 import pytest
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import executive_service_pb2 as pb
+from executive_pb.intrinsic.executive import run_metadata_pb2, run_response_pb2
+from executive_pb.intrinsic.status import extended_status_pb2
 from google.longrunning import operations_pb2
 from google.protobuf import duration_pb2, field_mask_pb2
 from grpc_status import rpc_status
@@ -16,10 +20,6 @@ from executive import codec
 from executive.aggregate import fold, stream_name
 from executive.client import metadata_of, state_of
 from executive.views import run_metadata
-from executive_pb.executive.v1 import events_pb2 as ev
-from executive_pb.intrinsic.executive import executive_service_pb2 as pb
-from executive_pb.intrinsic.executive import run_metadata_pb2, run_response_pb2
-from executive_pb.intrinsic.status import extended_status_pb2
 from tests.conftest import NOOP, Cell, fail, tree, wait
 
 S = run_metadata_pb2.RunMetadata.State
@@ -73,8 +73,7 @@ def test_a_tree_runs_to_success_and_every_transition_is_in_the_log(cell: Cell) -
     nodes = [e for e in events if isinstance(e, ev.NodeStateChanged)]
     assert len(nodes) >= 12  # select, run, finish for each of 4 nodes
     rebuilt = run_metadata(fold(events))
-    assert rebuilt.SerializeToString(deterministic=True) == md.SerializeToString(
-        deterministic=True)
+    assert rebuilt.SerializeToString(deterministic=True) == md.SerializeToString(deterministic=True)
 
 
 def test_failure_carries_an_extended_status_naming_the_node(cell: Cell) -> None:
@@ -155,8 +154,11 @@ def test_wrong_state_is_failed_precondition_naming_the_state_and_is_recorded(cel
     assert err.value.code() == grpc.StatusCode.FAILED_PRECONDITION
     assert "is ACCEPTED" in err.value.details() and "requires SUSPENDED" in err.value.details()
     assert extended_status_of(err.value).status_code.component == "executive"
-    rejected = [e for e in records(cell, stream_name(op.name))
-                if isinstance(e, ev.CommandRecorded) and not e.accepted]
+    rejected = [
+        e
+        for e in records(cell, stream_name(op.name))
+        if isinstance(e, ev.CommandRecorded) and not e.accepted
+    ]
     assert [r.command for r in rejected] == ["ResumeOperation"]
     assert rejected[0].code == grpc.StatusCode.FAILED_PRECONDITION.value[0]
     assert rejected[0].actor.peer.startswith("ipv4:127.0.0.1")
@@ -166,7 +168,8 @@ def test_wrong_state_is_failed_precondition_naming_the_state_and_is_recorded(cel
 def test_commands_record_who_asked(cell: Cell) -> None:
     metadata = (("x-operator", "alice"), ("authorization", "secret"))
     op = cell.client.stub.CreateOperation(
-        pb.CreateOperationRequest(behavior_tree=tree(seq(NOOP))), metadata=metadata)
+        pb.CreateOperationRequest(behavior_tree=tree(seq(NOOP))), metadata=metadata
+    )
     created = records(cell, stream_name(op.name))[0]
     assert isinstance(created, ev.CommandRecorded) and created.accepted
     assert created.command == "CreateOperation"
@@ -225,11 +228,14 @@ def test_process_id_and_missing_runnable_are_refused_clearly(cell: Cell) -> None
     assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
 
 
-@pytest.mark.parametrize("options, message", [
-    ({"execution_mode": 2}, "STEP_WISE"),
-    ({"start_tree_id": "t", "start_node_id": 1}, "start_tree_id"),
-    ({"resources": {"arm": "robot_1"}}, "resources"),
-])
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        ({"execution_mode": 2}, "STEP_WISE"),
+        ({"start_tree_id": "t", "start_node_id": 1}, "start_tree_id"),
+        ({"resources": {"arm": "robot_1"}}, "resources"),
+    ],
+)
 def test_start_options_of_later_issues_are_invalid_argument(cell: Cell, options, message) -> None:
     op = cell.client.create(tree(seq(NOOP)))
     with pytest.raises(grpc.RpcError) as err:
@@ -251,8 +257,9 @@ def test_wait_operation_returns_when_done_and_honours_its_timeout(cell: Cell) ->
     op = cell.client.create(tree(seq(wait(0.2))))
     # Not started: the wait times out and returns the operation, not done.
     started = time.monotonic()
-    request = operations_pb2.WaitOperationRequest(name=op.name,
-                                                  timeout=duration_pb2.Duration(nanos=300_000_000))
+    request = operations_pb2.WaitOperationRequest(
+        name=op.name, timeout=duration_pb2.Duration(nanos=300_000_000)
+    )
     waited = cell.client.stub.WaitOperation(request)
     assert 0.25 < time.monotonic() - started < 3 and not waited.done
     # Started: it returns as soon as the operation is done.
@@ -270,8 +277,9 @@ def test_wait_operation_returns_when_done_and_honours_its_timeout(cell: Cell) ->
 def test_wait_operation_answers_before_the_callers_deadline(cell: Cell) -> None:
     op = cell.client.create(tree(seq(NOOP)))
     started = time.monotonic()
-    waited = cell.client.stub.WaitOperation(operations_pb2.WaitOperationRequest(name=op.name),
-                                            timeout=1.0)
+    waited = cell.client.stub.WaitOperation(
+        operations_pb2.WaitOperationRequest(name=op.name), timeout=1.0
+    )
     assert not waited.done and time.monotonic() - started < 1.0
 
 
@@ -282,15 +290,20 @@ def test_operation_view_honours_masks_and_state_only(cell: Cell) -> None:
     assert md.operation_state == S.ACCEPTED and not md.HasField("behavior_tree")
     masked = pb.GetOperationViewRequest(
         name=op.name,
-        metadata_fieldmask=field_mask_pb2.FieldMask(paths=["operation_state", "behavior_tree.state"]))
+        metadata_fieldmask=field_mask_pb2.FieldMask(
+            paths=["operation_state", "behavior_tree.state"]
+        ),
+    )
     md = metadata_of(cell.client.stub.GetOperationView(masked))
     assert md.operation_state == S.ACCEPTED
-    assert md.behavior_tree.state == md.behavior_tree.ACCEPTED and not md.behavior_tree.root.ByteSize()
-    empty = pb.GetOperationViewRequest(name=op.name,
-                                       metadata_fieldmask=field_mask_pb2.FieldMask())
+    assert (
+        md.behavior_tree.state == md.behavior_tree.ACCEPTED and not md.behavior_tree.root.ByteSize()
+    )
+    empty = pb.GetOperationViewRequest(name=op.name, metadata_fieldmask=field_mask_pb2.FieldMask())
     assert not cell.client.stub.GetOperationView(empty).HasField("metadata")
-    bad = pb.GetOperationViewRequest(name=op.name,
-                                     metadata_fieldmask=field_mask_pb2.FieldMask(paths=["nope"]))
+    bad = pb.GetOperationViewRequest(
+        name=op.name, metadata_fieldmask=field_mask_pb2.FieldMask(paths=["nope"])
+    )
     with pytest.raises(grpc.RpcError) as err:
         cell.client.stub.GetOperationView(bad)
     assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT and "nope" in err.value.details()
@@ -303,7 +316,8 @@ def test_operations_are_rebuilt_from_the_log_on_restart(cell: Cell) -> None:
     cell.restart()
     after = cell.client.get(op.name)
     assert metadata_of(after).SerializeToString(deterministic=True) == before.SerializeToString(
-        deterministic=True)
+        deterministic=True
+    )
     assert after.error.message == "stop here"
     # It stays usable: reset and run again on the rebuilt state.
     cell.client.reset(op.name)

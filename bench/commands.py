@@ -1,0 +1,137 @@
+"""StartOperation / GetOperation latency over gRPC with 50 concurrent clients.
+
+    python -m bench.commands [--clients 50] [--gets 40]
+
+The executive runs as its own process (`executive serve`) on a fresh log; each client creates
+its own operation (max-operations = clients), starts it (timed), then polls GetOperation
+(timed). The baseline is the gRPC health Check on the same server in the same run, so the
+figures read as a ratio to the cheapest possible call on this machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import grpc
+from executive_pb.intrinsic.executive import behavior_tree_pb2
+from executive_pb.intrinsic.executive import executive_service_pb2 as pb
+from executive_pb.intrinsic.executive import executive_service_pb2_grpc as pb_grpc
+from google.longrunning import operations_pb2
+from google.protobuf import text_format
+from grpc_health.v1 import health_pb2, health_pb2_grpc
+from rich.console import Console
+from rich.table import Table
+
+TREE = text_format.Parse(
+    'name: "bench" root { sequence { '
+    'children { task { call_behavior { skill_id: "executive.noop" } } } '
+    'children { task { call_behavior { skill_id: "executive.wait" parameters { '
+    "[type.googleapis.com/google.protobuf.Duration] { nanos: 200000000 } } } } } } }",
+    behavior_tree_pb2.BehaviorTree(),
+)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+async def _client(
+    address: str, gets: int, starts: list[float], reads: list[float], health: list[float]
+) -> None:
+    async with grpc.aio.insecure_channel(address) as channel:
+        stub = pb_grpc.ExecutiveServiceStub(channel)
+        checker = health_pb2_grpc.HealthStub(channel)
+        op = await stub.CreateOperation(pb.CreateOperationRequest(behavior_tree=TREE))
+        t0 = time.perf_counter()
+        await stub.StartOperation(pb.StartOperationRequest(name=op.name))
+        starts.append(time.perf_counter() - t0)
+        for _ in range(gets):
+            t0 = time.perf_counter()
+            await stub.GetOperation(operations_pb2.GetOperationRequest(name=op.name))
+            reads.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            await checker.Check(health_pb2.HealthCheckRequest())
+            health.append(time.perf_counter() - t0)
+
+
+def _pct(values: list[float], q: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(q * len(ordered)))] * 1000
+
+
+async def _wait_ready(address: str) -> None:
+    async with grpc.aio.insecure_channel(address) as channel:
+        await asyncio.wait_for(channel.channel_ready(), 30)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--clients", type=int, default=50)
+    parser.add_argument("--gets", type=int, default=40)
+    args = parser.parse_args()
+    address = f"127.0.0.1:{_free_port()}"
+    with tempfile.TemporaryDirectory() as tmp:
+        server = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "executive.cli",
+                "serve",
+                "--db",
+                str(Path(tmp) / "b.db"),
+                "--listen",
+                address,
+                "--max-operations",
+                str(args.clients),
+            ],
+            stdout=subprocess.DEVNULL,
+        )
+        try:
+            asyncio.run(_wait_ready(address))
+            starts: list[float] = []
+            reads: list[float] = []
+            health: list[float] = []
+
+            async def everyone() -> None:
+                await asyncio.gather(
+                    *(
+                        _client(address, args.gets, starts, reads, health)
+                        for _ in range(args.clients)
+                    )
+                )
+
+            asyncio.run(everyone())
+        finally:
+            server.terminate()
+            server.wait(timeout=30)
+    table = Table(title=f"gRPC latency, {args.clients} concurrent clients (ms)")
+    for col in ("call", "n", "p50", "p99", "p50 / health p50"):
+        table.add_column(col, justify="right")
+    base = statistics.median(health) * 1000
+    for label, values in (
+        ("StartOperation", starts),
+        ("GetOperation", reads),
+        ("health Check (baseline)", health),
+    ):
+        table.add_row(
+            label,
+            str(len(values)),
+            f"{_pct(values, 0.5):.2f}",
+            f"{_pct(values, 0.99):.2f}",
+            f"{_pct(values, 0.5) / base:.1f}x",
+        )
+    Console().print(table)
+
+
+if __name__ == "__main__":
+    main()
