@@ -98,7 +98,9 @@ class Executive:
             state = fold([codec.decode(r) for r in records])
             state.version = len(records)
             if state.exists:
-                self._operations[state.name] = self._operation(state)
+                op = self._operation(state)
+                self._operations[state.name] = op
+                await op.recover()
         await self.snapshots.load()
 
     async def close(self) -> None:

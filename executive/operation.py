@@ -116,6 +116,16 @@ class Operation:
             record.operation_name = self.name
             await self._commit([record], applied=False)
 
+    async def recover(self) -> None:
+        """Settle an operation the log shows mid-run (see `executive.recovery`)."""
+        from executive.recovery import recovery_events
+
+        async with self._lock:
+            events = recovery_events(self.state, self._clock())
+            if events:
+                await self._commit(events, applied=False)
+            await self._advance_locked()
+
     async def advance(self) -> None:
         """Let the engine move the tree on as far as it can, committing each step."""
         async with self._lock:

@@ -1,0 +1,989 @@
+"""Every node type and decorator, success and failure path, run through the real server.
+
+Each test uploads a tree in text format, starts it, polls GetOperation until the operation has
+stopped and then checks the final RunMetadata (the tree with each node's state), the operation's
+error or response and the blackboard. Conditions are in test_conditions.py.
+"""
+
+from __future__ import annotations
+
+from typing import Any as AnyType
+
+import grpc
+import pytest
+from google.longrunning import operations_pb2
+from google.protobuf import any_pb2, wrappers_pb2
+from google.rpc import code_pb2
+
+from executive.client import ExecutiveClient, metadata_of
+from executive_pb.intrinsic.executive import (
+    any_list_pb2,
+    behavior_tree_pb2,
+    blackboard_service_pb2,
+    blackboard_service_pb2_grpc,
+    run_metadata_pb2,
+    run_response_pb2,
+)
+from executive_pb.intrinsic.status import extended_status_pb2
+from tests.conftest import NOOP, Cell, fail, log, task, tree, wait
+
+BehaviorTree = behavior_tree_pb2.BehaviorTree
+Node = BehaviorTree.Node
+TaskState = BehaviorTree.TaskNode
+CondState = BehaviorTree.Condition
+RunMetadata = run_metadata_pb2.RunMetadata
+S = RunMetadata.State
+ExtendedStatus = extended_status_pb2.ExtendedStatus
+Operation = operations_pb2.Operation
+
+TIMEOUT = 10.0  # seconds a single tree may take before a test gives up (they take ~0.1 s)
+
+
+# --- running trees and reading the result -------------------------------------------------------
+
+
+def run(cell: Cell, text: str, *, timeout: float = TIMEOUT) -> tuple[Operation, RunMetadata]:
+    """Create and start the tree in `text`; poll until it has stopped; (operation, metadata)."""
+    op = cell.client.create(tree(text))
+    cell.client.start(op.name)
+    op = cell.client.wait_stopped(op.name, timeout=timeout)
+    return op, metadata_of(op)
+
+
+def resume_until_done(client: ExecutiveClient, name: str) -> tuple[Operation, RunMetadata]:
+    client.resume(name)
+    op = client.wait_for(name, lambda o: o.done, timeout=TIMEOUT)
+    return op, metadata_of(op)
+
+
+def nodes(md: RunMetadata) -> dict[str, Node]:
+    """Every named node of the rendered tree (process tree, sub-trees, condition trees)."""
+    found: dict[str, Node] = {}
+
+    def visit(message: AnyType) -> None:
+        if isinstance(message, Node) and message.HasField("name"):
+            assert message.name not in found, f"node name {message.name!r} used twice"
+            found[message.name] = message
+        for field, value in message.ListFields():
+            if field.type != field.TYPE_MESSAGE or field.message_type.GetOptions().map_entry:
+                continue
+            if field.message_type.full_name == "google.protobuf.Any":
+                continue
+            for item in value if field.is_repeated else [value]:
+                visit(item)
+
+    visit(md.behavior_tree)
+    return found
+
+
+def node(md: RunMetadata, name: str) -> Node:
+    return nodes(md)[name]
+
+
+def states(md: RunMetadata) -> dict[str, str]:
+    """The state of every named node, by name: {"greet": "SUCCEEDED", ...}."""
+    return {name: Node.State.Name(n.state) for name, n in nodes(md).items()}
+
+
+def state(md: RunMetadata, name: str) -> str:
+    return Node.State.Name(node(md, name).state)
+
+
+def reason(md: RunMetadata, name: str) -> str:
+    n = node(md, name)
+    return Node.FailureReason.Name(n.failure_reason) if n.HasField("failure_reason") else ""
+
+
+def task_state(md: RunMetadata, name: str) -> str:
+    return TaskState.State.Name(node(md, name).task.state)
+
+
+def condition(c: CondState) -> tuple[str, bool | None]:
+    """A condition's (state, satisfied); satisfied is None when the field is absent."""
+    return CondState.State.Name(c.state), (c.satisfied if c.HasField("satisfied") else None)
+
+
+def op_state(op: Operation) -> str:
+    return S.Name(metadata_of(op).operation_state)
+
+
+def error_status(op: Operation) -> ExtendedStatus:
+    """The ExtendedStatus in the failed operation's error details."""
+    assert op.done and op.HasField("error"), op
+    found = [d for d in op.error.details if d.Is(ExtendedStatus.DESCRIPTOR)]
+    assert found, f"no ExtendedStatus in {op.error}"
+    status = ExtendedStatus()
+    found[0].Unpack(status)
+    return status
+
+
+def result(op: Operation) -> AnyType:
+    """RunResponse.result of a succeeded operation, as a Python value."""
+    assert op.done and op.HasField("response"), op
+    response = run_response_pb2.RunResponse()
+    assert op.response.Unpack(response)
+    assert response.HasField("result"), "the operation has no result"
+    return py(response.result)
+
+
+_WRAPPERS = {
+    w.DESCRIPTOR.full_name: w
+    for w in (wrappers_pb2.Int64Value, wrappers_pb2.StringValue, wrappers_pb2.BoolValue,
+              wrappers_pb2.DoubleValue, wrappers_pb2.UInt64Value)
+}
+
+
+def py(value: any_pb2.Any) -> AnyType:
+    """A blackboard value as plain Python: wrappers → scalars, AnyList → list, else message."""
+    name = value.TypeName()
+    if name == any_list_pb2.AnyList.DESCRIPTOR.full_name:
+        items = any_list_pb2.AnyList()
+        value.Unpack(items)
+        return [py(item) for item in items.items]
+    if name in _WRAPPERS:
+        wrapper = _WRAPPERS[name]()
+        value.Unpack(wrapper)
+        return wrapper.value
+    if name == ExtendedStatus.DESCRIPTOR.full_name:
+        status = ExtendedStatus()
+        value.Unpack(status)
+        return status
+    raise AssertionError(f"unexpected blackboard value type {name}")
+
+
+def blackboard(cell: Cell, op: Operation) -> dict[str, AnyType]:
+    """Every blackboard value of the operation (all scopes), decoded with `py`."""
+    stub = blackboard_service_pb2_grpc.ExecutiveBlackboardStub(cell.client.channel)
+    response = stub.ListBlackboardValues(blackboard_service_pb2.ListBlackboardValuesRequest(
+        operation_name=op.name, view=blackboard_service_pb2.ListBlackboardValuesRequest.FULL))
+    return {v.key: py(v.value) for v in response.values}
+
+
+def blackboard_value(cell: Cell, op: Operation, key: str) -> any_pb2.Any:
+    stub = blackboard_service_pb2_grpc.ExecutiveBlackboardStub(cell.client.channel)
+    return stub.GetBlackboardValue(blackboard_service_pb2.GetBlackboardValueRequest(
+        key=key, operation_name=op.name)).value
+
+
+# --- building trees in text format --------------------------------------------------------------
+
+
+def _label(name: str) -> str:
+    return f'name: "{name}"' if name else ""
+
+
+def seq(*children: str, name: str = "") -> str:
+    kids = " ".join(f"children {c}" for c in children)
+    return f"{{ {_label(name)} sequence {{ {kids} }} }}"
+
+
+def par(*children: str, name: str = "") -> str:
+    kids = " ".join(f"children {c}" for c in children)
+    return f"{{ {_label(name)} parallel {{ {kids} }} }}"
+
+
+def noop(name: str) -> str:
+    return task("executive.noop", name=name)
+
+
+def cel(expression: str) -> str:
+    """A blackboard condition (text of a Condition message body)."""
+    assert '"' not in expression
+    return f'blackboard {{ cel_expression: "{expression}" }}'
+
+
+def data(key: str, expression: str, name: str = "") -> str:
+    """A data node writing the CEL `expression`'s value to `key`."""
+    assert '"' not in expression
+    return (f'{{ {_label(name)} data {{ create_or_update {{ blackboard_key: "{key}" '
+            f'cel_expression: "{expression}" }} }} }}')
+
+
+def decorate(node_text: str, decorators: str) -> str:
+    """`node_text` (a `{ ... }` node) with `decorators { ... }` added."""
+    assert node_text.rstrip().endswith("}")
+    return node_text.rstrip()[:-1] + f" decorators {{ {decorators} }} }}"
+
+
+def root(node_text: str, *, returns: str = "") -> str:
+    ret = f'return_value_expression: "{returns}"' if returns else ""
+    return f"root {node_text} {ret}"
+
+
+def string_item(text: str) -> str:
+    return f'items {{ [type.googleapis.com/google.protobuf.StringValue] {{ value: "{text}" }} }}'
+
+
+# --- sequence -----------------------------------------------------------------------------------
+
+
+def test_sequence_runs_all_children_in_order(cell: Cell) -> None:
+    op, md = run(cell, root(seq(
+        log("first", name="a", into="a"),
+        data("b", "a + ' then second'", name="b"),
+        noop("c"),
+        name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "a": "SUCCEEDED", "b": "SUCCEEDED",
+                          "c": "SUCCEEDED"}
+    assert blackboard(cell, op) == {"a": "first", "b": "first then second"}
+
+
+def test_sequence_stops_at_the_first_failure(cell: Cell) -> None:
+    op, md = run(cell, root(seq(
+        noop("a"), fail("b broke", name="b"), noop("c"), log("never", name="d", into="d"),
+        name="main")))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"main": "FAILED", "a": "SUCCEEDED", "b": "FAILED",
+                          "c": "ACCEPTED", "d": "ACCEPTED"}
+    assert reason(md, "main") == reason(md, "b") == "FAILED_EXECUTION"
+    assert op.error.message == "b broke"
+    assert "d" not in blackboard(cell, op)
+
+
+def test_empty_sequence_succeeds(cell: Cell) -> None:
+    op, md = run(cell, root('{ name: "empty" sequence {} }'))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"empty": "SUCCEEDED"}
+
+
+# --- parallel -----------------------------------------------------------------------------------
+
+
+def test_parallel_succeeds_when_every_child_succeeds(cell: Cell) -> None:
+    op, md = run(cell, root(par(
+        wait(0.1, name="slow"), wait(0.05, name="fast"), log("x", name="log", into="x"),
+        seq(noop("inner"), name="branch"),
+        name="all")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"all": "SUCCEEDED", "slow": "SUCCEEDED", "fast": "SUCCEEDED",
+                          "log": "SUCCEEDED", "branch": "SUCCEEDED", "inner": "SUCCEEDED"}
+    assert blackboard(cell, op) == {"x": "x"}
+
+
+def test_parallel_failure_cancels_running_siblings_then_fails(cell: Cell) -> None:
+    # `long` would succeed after 1 s if it were not canceled; `boom` fails at once.
+    op, md = run(cell, root(par(
+        wait(1.0, name="long"), fail("boom", name="boom"), name="both")))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"both": "FAILED", "long": "CANCELED", "boom": "FAILED"}
+    assert task_state(md, "long") == "CANCELED"
+    assert reason(md, "both") == "FAILED_EXECUTION"
+    assert op.error.message == "boom"
+    assert error_status(op).title == "boom"
+
+
+def test_empty_parallel_succeeds(cell: Cell) -> None:
+    op, md = run(cell, root('{ name: "empty" parallel {} }'))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"empty": "SUCCEEDED"}
+
+
+# --- selector -----------------------------------------------------------------------------------
+
+
+def _selector(*branches: tuple[str | None, str], name: str = "pick") -> str:
+    text = " ".join(
+        f"branches {{ {f'condition {{ {c} }}' if c else ''} node {n} }}" for c, n in branches)
+    return f'{{ name: "{name}" selector {{ {text} }} }}'
+
+
+def test_selector_runs_the_first_branch_whose_condition_holds(cell: Cell) -> None:
+    op, md = run(cell, root(seq(
+        data("x", "2", name="set"),
+        _selector((cel("x == 1"), log("one", name="one", into="took")),
+                  (cel("x == 2"), log("two", name="two", into="took")),
+                  (cel("x > 0"), log("positive", name="positive", into="took")),
+                  (None, noop("default"))),
+        name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "set": "SUCCEEDED", "pick": "SUCCEEDED",
+                          "one": "ACCEPTED", "two": "SUCCEEDED", "positive": "ACCEPTED",
+                          "default": "ACCEPTED"}
+    branches = node(md, "pick").selector.branches
+    assert condition(branches[0].condition) == ("FINISHED", False)
+    assert condition(branches[1].condition) == ("FINISHED", True)
+    assert condition(branches[2].condition) == ("ACCEPTED", None)  # never evaluated
+    assert blackboard(cell, op)["took"] == "two"
+
+
+def test_selector_branch_without_condition_is_taken(cell: Cell) -> None:
+    op, md = run(cell, root(_selector((cel("false"), noop("no")), (None, noop("yes")))))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"pick": "SUCCEEDED", "no": "ACCEPTED", "yes": "SUCCEEDED"}
+
+
+def test_selector_result_is_the_chosen_branch_result(cell: Cell) -> None:
+    op, md = run(cell, root(_selector((cel("true"), fail("chosen failed", name="chosen")),
+                                      (None, noop("other")))))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"pick": "FAILED", "chosen": "FAILED", "other": "ACCEPTED"}
+    assert op.error.message == "chosen failed"
+
+
+def test_selector_fails_when_no_condition_holds(cell: Cell) -> None:
+    op, md = run(cell, root(_selector((cel("false"), noop("a")), (cel("1 > 2"), noop("b")))))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"pick": "FAILED", "a": "ACCEPTED", "b": "ACCEPTED"}
+    assert reason(md, "pick") == "FAILED_EXECUTION"
+    branches = node(md, "pick").selector.branches
+    assert [condition(b.condition) for b in branches] == [("FINISHED", False)] * 2
+    status = error_status(op)
+    assert "no branch" in status.title
+    assert status.related_to.behavior_tree_node.node_id == node(md, "pick").id
+
+
+def test_selector_deprecated_children_are_guarded_by_their_decorator_conditions(
+    cell: Cell,
+) -> None:
+    guarded = [
+        decorate(noop("a"), f"condition {{ {cel('false')} }}"),
+        decorate(log("b", name="b", into="took"), f"condition {{ {cel('true')} }}"),
+        noop("c"),
+    ]
+    kids = " ".join(f"children {c}" for c in guarded)
+    op, md = run(cell, root(f'{{ name: "pick" selector {{ {kids} }} }}'))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"pick": "SUCCEEDED", "a": "ACCEPTED", "b": "SUCCEEDED",
+                          "c": "ACCEPTED"}
+    assert condition(node(md, "a").decorators.condition) == ("FINISHED", False)
+    assert condition(node(md, "b").decorators.condition) == ("FINISHED", True)
+    assert blackboard(cell, op) == {"took": "b"}
+
+
+def test_selector_deprecated_children_without_satisfied_guard_fail(cell: Cell) -> None:
+    guarded = [decorate(noop(n), f"condition {{ {cel('false')} }}") for n in ("a", "b")]
+    kids = " ".join(f"children {c}" for c in guarded)
+    op, md = run(cell, root(f'{{ name: "pick" selector {{ {kids} }} }}'))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"pick": "FAILED", "a": "ACCEPTED", "b": "ACCEPTED"}
+
+
+# --- fallback -----------------------------------------------------------------------------------
+
+
+def _fallback(*tries: tuple[str | None, str], name: str = "fb") -> str:
+    text = " ".join(
+        f"tries {{ {f'condition {{ {c} }}' if c else ''} node {n} }}" for c, n in tries)
+    return f'{{ name: "{name}" fallback {{ {text} }} }}'
+
+
+def test_fallback_first_success_wins(cell: Cell) -> None:
+    op, md = run(cell, root(_fallback((None, fail("first try failed", name="t1")),
+                                      (None, log("second", name="t2", into="took")),
+                                      (None, log("third", name="t3", into="took")))))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"fb": "SUCCEEDED", "t1": "FAILED", "t2": "SUCCEEDED",
+                          "t3": "ACCEPTED"}
+    assert blackboard(cell, op) == {"took": "second"}
+
+
+def test_fallback_fails_when_every_try_fails(cell: Cell) -> None:
+    op, md = run(cell, root(_fallback((None, fail("first", name="t1")),
+                                      (None, fail("second", name="t2")))))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"fb": "FAILED", "t1": "FAILED", "t2": "FAILED"}
+    assert reason(md, "fb") == "FAILED_EXECUTION"
+    status = error_status(op)
+    assert "every try" in status.title
+    assert status.related_to.behavior_tree_node.node_id == node(md, "fb").id
+    assert [c.title for c in status.context] == ["first", "second"]
+
+
+def test_fallback_skips_a_try_whose_condition_is_unsatisfied(cell: Cell) -> None:
+    op, md = run(cell, root(_fallback((cel("false"), log("skipped", name="t1", into="took")),
+                                      (cel("true"), log("ran", name="t2", into="took")))))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"fb": "SUCCEEDED", "t1": "ACCEPTED", "t2": "SUCCEEDED"}
+    tries = node(md, "fb").fallback.tries
+    assert condition(tries[0].condition) == ("FINISHED", False)
+    assert condition(tries[1].condition) == ("FINISHED", True)
+    assert blackboard(cell, op) == {"took": "ran"}
+
+
+def test_fallback_with_only_unsatisfied_tries_fails(cell: Cell) -> None:
+    op, md = run(cell, root(_fallback((cel("false"), noop("t1")))))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"fb": "FAILED", "t1": "ACCEPTED"}
+
+
+def test_fallback_deprecated_children_form(cell: Cell) -> None:
+    kids = " ".join(f"children {c}" for c in (fail("nope", name="c1"), noop("c2"), noop("c3")))
+    op, md = run(cell, root(f'{{ name: "fb" fallback {{ {kids} }} }}'))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"fb": "SUCCEEDED", "c1": "FAILED", "c2": "SUCCEEDED",
+                          "c3": "ACCEPTED"}
+
+
+def test_empty_fallback_fails(cell: Cell) -> None:
+    op, md = run(cell, root('{ name: "fb" fallback {} }'))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"fb": "FAILED"}
+    assert reason(md, "fb") == "FAILED_EXECUTION"
+
+
+# --- branch -------------------------------------------------------------------------------------
+
+
+def _branch(cond: str, then: str | None, otherwise: str | None) -> str:
+    parts = f"if {{ {cond} }}"
+    if then is not None:
+        parts += f" then {then}"
+    if otherwise is not None:
+        parts += f" else {otherwise}"
+    return f'{{ name: "br" branch {{ {parts} }} }}'
+
+
+@pytest.mark.parametrize(("flag", "taken", "skipped"), [("true", "then", "else"),
+                                                         ("false", "else", "then")])
+def test_branch_runs_then_or_else(cell: Cell, flag: str, taken: str, skipped: str) -> None:
+    op, md = run(cell, root(seq(
+        data("flag", flag, name="set"),
+        _branch(cel("flag"), log("then", name="then", into="took"),
+                log("else", name="else", into="took")),
+        name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "set": "SUCCEEDED", "br": "SUCCEEDED",
+                          taken: "SUCCEEDED", skipped: "ACCEPTED"}
+    assert condition(getattr(node(md, "br").branch, "if")) == ("FINISHED", flag == "true")
+    assert blackboard(cell, op)["took"] == taken
+
+
+def test_branch_result_is_the_child_result(cell: Cell) -> None:
+    op, md = run(cell, root(_branch(cel("true"), fail("then failed", name="then"),
+                                    noop("else"))))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"br": "FAILED", "then": "FAILED", "else": "ACCEPTED"}
+    assert op.error.message == "then failed"
+
+
+@pytest.mark.parametrize(("flag", "then", "otherwise", "present"), [
+    ("true", None, "else", "else"),   # holds, no `then`
+    ("false", "then", None, "then"),  # does not hold, no `else`
+])
+def test_branch_missing_child_counts_as_success(
+    cell: Cell, flag: str, then: str | None, otherwise: str | None, present: str
+) -> None:
+    op, md = run(cell, root(_branch(
+        cel(flag),
+        fail("must not run", name=then) if then else None,
+        fail("must not run", name=otherwise) if otherwise else None)))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"br": "SUCCEEDED", present: "ACCEPTED"}
+
+
+# --- retry --------------------------------------------------------------------------------------
+
+
+def _retry(child: str, *, max_tries: int = 0, recovery: str = "", counter: str = "n") -> str:
+    parts = f"child {child}"
+    if max_tries:
+        parts += f" max_tries: {max_tries}"
+    if recovery:
+        parts += f" recovery {recovery}"
+    if counter:
+        parts += f' retry_counter_blackboard_key: "{counter}"'
+    return f'{{ name: "retry" retry {{ {parts} }} }}'
+
+
+def test_retry_succeeds_after_failures_with_recovery(cell: Cell) -> None:
+    attempt = seq(
+        data("seen", "seen + [n]", name="record"),
+        _branch(cel("n < 2"), fail("not yet", name="not_yet"),
+                log("made it", name="made_it", into="result")),
+        name="attempt")
+    op, md = run(cell, root(seq(
+        data("seen", "[]", name="init_seen"),
+        data("recoveries", "0", name="init_recoveries"),
+        _retry(attempt, max_tries=5, recovery=data("recoveries", "recoveries + 1",
+                                                   name="recover")),
+        name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {
+        "main": "SUCCEEDED", "init_seen": "SUCCEEDED", "init_recoveries": "SUCCEEDED",
+        "retry": "SUCCEEDED", "attempt": "SUCCEEDED", "record": "SUCCEEDED", "br": "SUCCEEDED",
+        "not_yet": "ACCEPTED", "made_it": "SUCCEEDED",
+        "recover": "ACCEPTED",  # ran after tries 1 and 2, then reset with the child
+    }
+    assert node(md, "retry").retry.num_tries == 3
+    values = blackboard(cell, op)
+    assert values["seen"] == [0, 1, 2]  # the counter is 0 for the first try
+    assert values["recoveries"] == 2
+    assert values["n"] == 2
+    assert values["result"] == "made it"
+
+
+def test_retry_fails_when_max_tries_is_reached(cell: Cell) -> None:
+    attempt = seq(data("seen", "seen + [n]", name="record"), fail("always", name="always"),
+                  name="attempt")
+    op, md = run(cell, root(seq(
+        data("seen", "[]", name="init_seen"),
+        data("recoveries", "0", name="init_recoveries"),
+        _retry(attempt, max_tries=3, recovery=data("recoveries", "recoveries + 1",
+                                                   name="recover")),
+        name="main")))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {
+        "main": "FAILED", "init_seen": "SUCCEEDED", "init_recoveries": "SUCCEEDED",
+        "retry": "FAILED", "attempt": "FAILED", "record": "SUCCEEDED", "always": "FAILED",
+        "recover": "ACCEPTED",  # not run after the last try
+    }
+    assert reason(md, "retry") == "FAILED_EXECUTION"
+    assert node(md, "retry").retry.num_tries == 3
+    values = blackboard(cell, op)
+    assert values["seen"] == [0, 1, 2]
+    assert values["recoveries"] == 2
+    assert op.error.message == "always"
+
+
+def test_retry_without_recovery_reruns_the_child(cell: Cell) -> None:
+    attempt = seq(data("seen", "seen + [n]", name="record"),
+                  _branch(cel("n == 0"), fail("first fails", name="first_fails"), None),
+                  name="attempt")
+    op, md = run(cell, root(seq(data("seen", "[]", name="init"),
+                                _retry(attempt, max_tries=2), name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "init": "SUCCEEDED", "retry": "SUCCEEDED",
+                          "attempt": "SUCCEEDED", "record": "SUCCEEDED", "br": "SUCCEEDED",
+                          "first_fails": "ACCEPTED"}
+    assert node(md, "retry").retry.num_tries == 2
+    assert blackboard(cell, op)["seen"] == [0, 1]
+
+
+def test_retry_fails_when_recovery_fails(cell: Cell) -> None:
+    op, md = run(cell, root(_retry(fail("child failed", name="child"), max_tries=5,
+                                   recovery=fail("recovery failed", name="recover"))))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"retry": "FAILED", "child": "FAILED", "recover": "FAILED"}
+    assert node(md, "retry").retry.num_tries == 1
+    assert op.error.message == "recovery failed"
+    assert blackboard(cell, op) == {"n": 0}
+
+
+# --- loop ---------------------------------------------------------------------------------------
+
+
+def _loop(body: str, *, max_times: int = 0, counter: str = "i", extra: str = "") -> str:
+    parts = f"do {body} {extra}"
+    if max_times:
+        parts += f" max_times: {max_times}"
+    if counter:
+        parts += f' loop_counter_blackboard_key: "{counter}"'
+    return f'{{ name: "loop" loop {{ {parts} }} }}'
+
+
+def test_loop_runs_max_times(cell: Cell) -> None:
+    op, md = run(cell, root(seq(
+        data("seen", "[]", name="init"),
+        _loop(data("seen", "seen + [i]", name="body"), max_times=3),
+        name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "init": "SUCCEEDED", "loop": "SUCCEEDED",
+                          "body": "SUCCEEDED"}
+    assert node(md, "loop").loop.num_times == 3
+    values = blackboard(cell, op)
+    assert values["seen"] == [0, 1, 2]
+    assert values["i"] == 2
+
+
+def test_loop_while_condition_over_the_counter(cell: Cell) -> None:
+    op, md = run(cell, root(seq(
+        data("seen", "[]", name="init"),
+        _loop(data("seen", "seen + [i]", name="body"), extra=f"while {{ {cel('i < 2')} }}"),
+        name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "init": "SUCCEEDED", "loop": "SUCCEEDED",
+                          "body": "ACCEPTED"}  # reset before the check that ended the loop
+    assert node(md, "loop").loop.num_times == 2
+    assert condition(getattr(node(md, "loop").loop, "while")) == ("FINISHED", False)
+    assert blackboard(cell, op)["seen"] == [0, 1]
+
+
+def test_loop_while_unsatisfied_at_once_runs_zero_iterations(cell: Cell) -> None:
+    op, md = run(cell, root(_loop(log("never", name="body", into="ran"),
+                                  extra=f"while {{ {cel('false')} }}")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"loop": "SUCCEEDED", "body": "ACCEPTED"}
+    assert node(md, "loop").loop.num_times == 0
+    assert "ran" not in blackboard(cell, op)
+
+
+def test_loop_fails_when_do_fails(cell: Cell) -> None:
+    # No while and no max_times: the loop repeats until its body fails.
+    body = seq(data("seen", "seen + [i]", name="record"),
+               _branch(cel("i == 2"), fail("third iteration failed", name="boom"), None),
+               name="body")
+    op, md = run(cell, root(seq(data("seen", "[]", name="init"), _loop(body), name="main")))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"main": "FAILED", "init": "SUCCEEDED", "loop": "FAILED",
+                          "body": "FAILED", "record": "SUCCEEDED", "br": "FAILED",
+                          "boom": "FAILED"}
+    assert reason(md, "loop") == "FAILED_EXECUTION"
+    assert node(md, "loop").loop.num_times == 2
+    assert blackboard(cell, op)["seen"] == [0, 1, 2]
+    assert op.error.message == "third iteration failed"
+
+
+def test_loop_for_each_over_protos(cell: Cell) -> None:
+    items = " ".join(
+        f"items {{ [type.googleapis.com/intrinsic_proto.status.ExtendedStatus] "
+        f'{{ title: "{t}" }} }}' for t in ("a", "b", "c"))
+    for_each = f'for_each {{ protos {{ {items} }} value_blackboard_key: "item" }}'
+    op, md = run(cell, root(seq(
+        data("seen", "[]", name="init"),
+        _loop(data("seen", "seen + [string(i) + ':' + item.title]", name="body"),
+              extra=for_each),
+        name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "init": "SUCCEEDED", "loop": "SUCCEEDED",
+                          "body": "ACCEPTED"}
+    assert node(md, "loop").loop.num_times == 3
+    values = blackboard(cell, op)
+    assert values["seen"] == ["0:a", "1:b", "2:c"]
+    assert values["item"].title == "c"
+
+
+def test_loop_for_each_over_a_generator_expression(cell: Cell) -> None:
+    for_each = ('for_each { generator_cel_expression: "xs.map(x, x * 10)" '
+                'value_blackboard_key: "item" }')
+    op, _md = run(cell, root(seq(
+        data("xs", "[1, 2, 3]", name="init_xs"),
+        data("total", "0", name="init_total"),
+        _loop(data("total", "total + item", name="body"), counter="", extra=for_each),
+        name="main"), returns="total"))
+    assert op_state(op) == "SUCCEEDED"
+    _, md = op, metadata_of(op)
+    assert states(md) == {"main": "SUCCEEDED", "init_xs": "SUCCEEDED",
+                          "init_total": "SUCCEEDED", "loop": "SUCCEEDED", "body": "ACCEPTED"}
+    assert node(md, "loop").loop.num_times == 3
+    assert result(op) == 60
+
+
+def test_loop_for_each_generator_error_fails_the_loop(cell: Cell) -> None:
+    for_each = 'for_each { generator_cel_expression: "missing_list" value_blackboard_key: "x" }'
+    op, md = run(cell, root(_loop(noop("body"), counter="", extra=for_each)))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"loop": "FAILED", "body": "ACCEPTED"}
+    assert "missing_list" in error_status(op).title
+
+
+# --- data ---------------------------------------------------------------------------------------
+
+
+def test_data_create_or_update_with_proto(cell: Cell) -> None:
+    proto = ('proto { [type.googleapis.com/intrinsic_proto.status.ExtendedStatus] '
+             '{ title: "hello" status_code { component: "app" code: 3 } } }')
+    op, md = run(cell, root(seq(
+        f'{{ name: "store" data {{ create_or_update {{ blackboard_key: "s" {proto} }} }} }}',
+        name="main"), returns="s.title + '/' + string(s.status_code.code)"))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "store": "SUCCEEDED"}
+    assert result(op) == "hello/3"
+    stored = py(blackboard_value(cell, op, "s"))
+    assert stored.title == "hello"
+    assert (stored.status_code.component, stored.status_code.code) == ("app", 3)
+
+
+def test_data_create_or_update_with_unknown_proto_type_fails(cell: Cell) -> None:
+    proto = 'proto { type_url: "type.googleapis.com/no.such.Message" value: "" }'
+    op, md = run(cell, root(
+        f'{{ name: "store" data {{ create_or_update {{ blackboard_key: "s" {proto} }} }} }}'))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"store": "FAILED"}
+    assert "no.such.Message" in error_status(op).title
+    assert "s" not in blackboard(cell, op)
+
+
+def test_data_create_or_update_with_cel_expression(cell: Cell) -> None:
+    op, md = run(cell, root(seq(data("x", "1 + 2", name="x"), data("x", "x * 2", name="again"),
+                                data("y", "'v' + string(x)", name="y"), name="main"),
+                            returns="y"))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "x": "SUCCEEDED", "again": "SUCCEEDED",
+                          "y": "SUCCEEDED"}
+    assert blackboard(cell, op) == {"x": 6, "y": "v6"}
+    assert blackboard_value(cell, op, "x").TypeName() == "google.protobuf.Int64Value"
+    assert result(op) == "v6"
+
+
+def test_data_create_or_update_with_protos(cell: Cell) -> None:
+    items = ("items { [type.googleapis.com/google.protobuf.Int64Value] { value: 1 } } "
+             + string_item("two"))
+    op, md = run(cell, root(seq(
+        f'{{ name: "store" data {{ create_or_update {{ blackboard_key: "list" '
+        f"protos {{ {items} }} }} }} }}",
+        name="main"), returns="list[1] + '/' + string(list[0] + 1)"))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "store": "SUCCEEDED"}
+    assert blackboard_value(cell, op, "list").TypeName() == "intrinsic_proto.executive.AnyList"
+    assert blackboard(cell, op) == {"list": [1, "two"]}
+    assert result(op) == "two/2"
+
+
+def test_data_remove_deletes_the_key(cell: Cell) -> None:
+    op, md = run(cell, root(seq(
+        data("x", "1", name="set_x"), data("y", "2", name="set_y"),
+        '{ name: "rm" data { remove { blackboard_key: "x" } } }',
+        name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "set_x": "SUCCEEDED", "set_y": "SUCCEEDED",
+                          "rm": "SUCCEEDED"}
+    assert blackboard(cell, op) == {"y": 2}
+    with pytest.raises(grpc.RpcError) as caught:
+        blackboard_value(cell, op, "x")
+    assert caught.value.code() == grpc.StatusCode.NOT_FOUND
+
+
+def test_data_remove_of_a_missing_key_succeeds(cell: Cell) -> None:
+    op, md = run(cell, root('{ name: "rm" data { remove { blackboard_key: "nothing" } } }'))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"rm": "SUCCEEDED"}
+    assert blackboard(cell, op) == {}
+
+
+def test_data_cel_evaluation_error_fails_the_node(cell: Cell) -> None:
+    op, md = run(cell, root(seq(data("y", "nope + 1", name="compute"), noop("after"),
+                                name="main")))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"main": "FAILED", "compute": "FAILED", "after": "ACCEPTED"}
+    assert reason(md, "compute") == "FAILED_EXECUTION"
+    status = error_status(op)
+    assert "'y'" in status.title and "nope" in status.title, status.title
+    assert status.severity == ExtendedStatus.ERROR
+    ref = status.related_to.behavior_tree_node
+    assert (ref.tree_id, ref.node_id) == (md.behavior_tree.tree_id, node(md, "compute").id)
+    assert op.error.message == status.title
+    assert blackboard(cell, op) == {}
+
+
+# --- fail ---------------------------------------------------------------------------------------
+
+
+def test_fail_node_fails_with_its_extended_status(cell: Cell) -> None:
+    fail_node = decorate('{ name: "stop" fail {} }', (
+        "on_failure { emit_extended_status { extended_status { title: \"custom failure\" "
+        "status_code { component: \"my.app\" code: 42 } } } }"))
+    op, md = run(cell, root(seq(noop("before"), fail_node, noop("after"), name="main")))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"main": "FAILED", "before": "SUCCEEDED", "stop": "FAILED",
+                          "after": "ACCEPTED"}
+    assert reason(md, "stop") == "FAILED_EXECUTION"
+    assert op.error.message == "custom failure"
+    status = error_status(op)
+    assert status.title == "custom failure"
+    assert (status.status_code.component, status.status_code.code) == ("my.app", 42)
+    ref = status.related_to.behavior_tree_node
+    assert (ref.tree_id, ref.node_id) == (md.behavior_tree.tree_id, node(md, "stop").id)
+
+
+def test_fail_node_without_status_still_fails(cell: Cell) -> None:
+    op, md = run(cell, root('{ name: "stop" fail {} }'))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"stop": "FAILED"}
+    assert reason(md, "stop") == "FAILED_EXECUTION"
+    status = error_status(op)
+    assert status.title
+    assert status.related_to.behavior_tree_node.node_id == node(md, "stop").id
+
+
+# --- sub_tree -----------------------------------------------------------------------------------
+
+
+def test_sub_tree_runs_its_tree_with_its_own_ids(cell: Cell) -> None:
+    inner = ('tree { tree_id: "inner" root { name: "inner_root" sequence { '
+             f'children {log("from inner", name="inner_log", into="x")} }} }} }}')
+    op, md = run(cell, root(seq(
+        f'{{ name: "call" sub_tree {{ {inner} }} }}', data("y", "x + '!'", name="after"),
+        name="main"), returns="y"))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "call": "SUCCEEDED", "inner_root": "SUCCEEDED",
+                          "inner_log": "SUCCEEDED", "after": "SUCCEEDED"}
+    sub = node(md, "call").sub_tree.tree
+    assert sub.tree_id == "inner" != md.behavior_tree.tree_id
+    assert BehaviorTree.State.Name(sub.state) == "SUCCEEDED"
+    # Its own id space: numbering starts again at 1, like the process tree's.
+    assert (node(md, "inner_root").id, node(md, "inner_log").id) == (1, 2)
+    assert node(md, "main").id == 1
+    assert result(op) == "from inner!"
+
+
+def test_sub_tree_fails_when_its_tree_fails(cell: Cell) -> None:
+    stop = decorate('{ name: "inner_fail" fail {} }',
+                    'on_failure { emit_extended_status { extended_status { title: "inner" } } }')
+    op, md = run(cell, root(seq(
+        f'{{ name: "call" sub_tree {{ tree {{ root {stop} }} }} }}', noop("after"),
+        name="main")))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"main": "FAILED", "call": "FAILED", "inner_fail": "FAILED",
+                          "after": "ACCEPTED"}
+    sub = node(md, "call").sub_tree.tree
+    assert sub.tree_id and sub.tree_id != md.behavior_tree.tree_id  # assigned on load
+    assert BehaviorTree.State.Name(sub.state) == "FAILED"
+    status = error_status(op)
+    assert status.title == "inner"
+    ref = status.related_to.behavior_tree_node
+    assert (ref.tree_id, ref.node_id) == (sub.tree_id, node(md, "inner_fail").id)
+
+
+# --- debug --------------------------------------------------------------------------------------
+
+
+def test_debug_without_suspend_succeeds(cell: Cell) -> None:
+    op, md = run(cell, root(seq('{ name: "dbg" debug {} }', noop("after"), name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "dbg": "SUCCEEDED", "after": "SUCCEEDED"}
+
+
+@pytest.mark.parametrize("fail_on_resume", [False, True])
+def test_debug_suspend_suspends_until_resumed(cell: Cell, fail_on_resume: bool) -> None:
+    suspend = "suspend { fail_on_resume: true }" if fail_on_resume else "suspend {}"
+    op, md = run(cell, root(seq(noop("before"), f'{{ name: "dbg" debug {{ {suspend} }} }}',
+                                log("after", name="after", into="after"), name="main")))
+    assert op_state(op) == "SUSPENDED"
+    assert not op.done
+    assert states(md) == {"main": "SUSPENDED", "before": "SUCCEEDED", "dbg": "SUSPENDED",
+                          "after": "ACCEPTED"}
+
+    op, md = resume_until_done(cell.client, op.name)
+    if fail_on_resume:
+        assert op_state(op) == "FAILED"
+        assert states(md) == {"main": "FAILED", "before": "SUCCEEDED", "dbg": "FAILED",
+                              "after": "ACCEPTED"}
+        assert "resume" in error_status(op).title
+        assert error_status(op).related_to.behavior_tree_node.node_id == node(md, "dbg").id
+    else:
+        assert op_state(op) == "SUCCEEDED"
+        assert states(md) == {"main": "SUCCEEDED", "before": "SUCCEEDED", "dbg": "SUCCEEDED",
+                              "after": "SUCCEEDED"}
+        assert blackboard(cell, op) == {"after": "after"}
+
+
+# --- task ---------------------------------------------------------------------------------------
+
+
+def test_task_success_stores_the_return_value(cell: Cell) -> None:
+    op, md = run(cell, root(seq(log("hello", name="greet", into="greeting"),
+                                log("unstored", name="quiet"), noop("noop"), name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "greet": "SUCCEEDED", "quiet": "SUCCEEDED",
+                          "noop": "SUCCEEDED"}
+    assert [task_state(md, n) for n in ("greet", "quiet", "noop")] == ["SUCCEEDED"] * 3
+    value = blackboard_value(cell, op, "greeting")
+    assert value.TypeName() == "google.protobuf.StringValue"
+    assert blackboard(cell, op) == {"greeting": "hello"}  # no return_value_name: not stored
+
+
+def test_task_failure_reports_the_skill_status(cell: Cell) -> None:
+    op, md = run(cell, root(seq(noop("before"), fail("gripper jammed", name="pick"),
+                                noop("after"), name="main")))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"main": "FAILED", "before": "SUCCEEDED", "pick": "FAILED",
+                          "after": "ACCEPTED"}
+    assert reason(md, "pick") == "FAILED_EXECUTION"
+    assert task_state(md, "pick") == "FAILED"
+    assert op.error.code == code_pb2.UNKNOWN
+    assert op.error.message == "gripper jammed"
+    status = error_status(op)
+    assert status.title == "gripper jammed"
+    assert (status.status_code.component, status.status_code.code) == ("executive.skills", 1)
+    ref = status.related_to.behavior_tree_node
+    assert (ref.tree_id, ref.node_id) == (md.behavior_tree.tree_id, node(md, "pick").id)
+
+
+def test_task_parameter_assignments_change_the_effective_parameters(cell: Cell) -> None:
+    greet = task("executive.log", name="greet", params=(
+        '[type.googleapis.com/google.protobuf.StringValue] { value: "static" }'), extra=(
+        "assignments { parameter_path: \"value\" cel_expression: \"'hello ' + who\" } "
+        'return_value_name: "out"'))
+    op, md = run(cell, root(seq(data("who", "'world'", name="set"), greet, name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "set": "SUCCEEDED", "greet": "SUCCEEDED"}
+    assert blackboard(cell, op)["out"] == "hello world"
+    # The uploaded parameters are never modified.
+    shown = wrappers_pb2.StringValue()
+    assert node(md, "greet").task.call_behavior.parameters.Unpack(shown)
+    assert shown.value == "static"
+
+
+def test_task_parameter_assignment_error_fails_the_node(cell: Cell) -> None:
+    greet = task("executive.log", name="greet", params=(
+        '[type.googleapis.com/google.protobuf.StringValue] { value: "static" }'), extra=(
+        "assignments { parameter_path: \"value\" cel_expression: \"nobody + 1\" } "
+        'return_value_name: "out"'))
+    op, md = run(cell, root(greet))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"greet": "FAILED"}
+    assert task_state(md, "greet") == "ACCEPTED"  # the skill never started
+    status = error_status(op)
+    assert "nobody" in status.title
+    assert status.related_to.behavior_tree_node.node_id == node(md, "greet").id
+    assert blackboard(cell, op) == {}
+
+
+def test_task_execute_timeout_fails_a_long_skill(cell: Cell) -> None:
+    slow = task("executive.wait", name="slow",
+                params="[type.googleapis.com/google.protobuf.Duration] { seconds: 1 }",
+                extra="skill_execution_options { execute_timeout { nanos: 50000000 } }")
+    op, md = run(cell, root(seq(slow, noop("after"), name="main")))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"main": "FAILED", "slow": "FAILED", "after": "ACCEPTED"}
+    assert reason(md, "slow") == "FAILED_EXECUTION"
+    assert op.error.code == code_pb2.DEADLINE_EXCEEDED
+    assert "timed out" in error_status(op).title
+
+
+# --- decorators ---------------------------------------------------------------------------------
+
+
+def test_decorator_condition_unsatisfied_fails_without_running(cell: Cell) -> None:
+    guarded = decorate(seq(log("ran", name="inner", into="ran"), name="guarded"),
+                       f"condition {{ {cel('x > 5')} }}")
+    op, md = run(cell, root(seq(data("x", "1", name="set"), guarded, noop("after"),
+                                name="main")))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"main": "FAILED", "set": "SUCCEEDED", "guarded": "FAILED",
+                          "inner": "ACCEPTED", "after": "ACCEPTED"}
+    assert reason(md, "guarded") == "FAILED_CONDITION"
+    assert reason(md, "main") == "FAILED_EXECUTION"
+    assert condition(node(md, "guarded").decorators.condition) == ("FINISHED", False)
+    assert task_state(md, "inner") == "ACCEPTED"
+    assert blackboard(cell, op) == {"x": 1}
+    status = error_status(op)
+    assert status.related_to.behavior_tree_node.node_id == node(md, "guarded").id
+
+
+def test_decorator_condition_satisfied_runs_the_node(cell: Cell) -> None:
+    guarded = decorate(log("ran", name="guarded", into="ran"), f"condition {{ {cel('x > 0')} }}")
+    op, md = run(cell, root(seq(data("x", "1", name="set"), guarded, name="main")))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"main": "SUCCEEDED", "set": "SUCCEEDED", "guarded": "SUCCEEDED"}
+    assert condition(node(md, "guarded").decorators.condition) == ("FINISHED", True)
+    assert blackboard(cell, op) == {"x": 1, "ran": "ran"}
+
+
+def test_on_failure_writes_the_given_extended_status_with_context(cell: Cell) -> None:
+    pick = decorate(fail("gripper jammed", name="pick"), (
+        'on_failure { emit_extended_status { to_blackboard_key: "why" extended_status { '
+        'title: "pick failed" status_code { component: "app" code: 7 } } } }'))
+    ok = decorate(noop("ok"), 'on_failure { emit_extended_status { to_blackboard_key: "ok_why" } }')
+    op, md = run(cell, root(_fallback((None, pick), (None, ok))))
+    assert op_state(op) == "SUCCEEDED"
+    assert states(md) == {"fb": "SUCCEEDED", "pick": "FAILED", "ok": "SUCCEEDED"}
+    values = blackboard(cell, op)
+    assert set(values) == {"why"}  # a node that succeeds leaves its key untouched
+    why = values["why"]
+    assert why.title == "pick failed"
+    assert (why.status_code.component, why.status_code.code) == ("app", 7)
+    assert [c.title for c in why.context] == ["gripper jammed"]
+
+
+def test_on_failure_without_extended_status_writes_the_propagated_status(cell: Cell) -> None:
+    pick = decorate(seq(noop("before"), fail("gripper jammed", name="skill"), name="pick"),
+                    'on_failure { emit_extended_status { to_blackboard_key: "why" } }')
+    op, md = run(cell, root(pick))
+    assert op_state(op) == "FAILED"
+    assert states(md) == {"pick": "FAILED", "before": "SUCCEEDED", "skill": "FAILED"}
+    why = blackboard(cell, op)["why"]
+    assert why.title == "gripper jammed"
+    assert (why.status_code.component, why.status_code.code) == ("executive.skills", 1)
+    assert error_status(op).title == "gripper jammed"

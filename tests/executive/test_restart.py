@@ -1,0 +1,71 @@
+"""A restarted executive settles operations it finds mid-run, and they resume."""
+
+from __future__ import annotations
+
+import asyncio
+
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import run_metadata_pb2
+
+from eventstore import open_sqlite
+from executive import codec
+from executive.aggregate import stream_name
+from executive.client import metadata_of, state_of
+from tests.conftest import Cell, tree, wait
+
+S = run_metadata_pb2.RunMetadata.State
+
+
+def events_of(cell: Cell, name: str) -> list[object]:
+    async def read() -> list[object]:
+        async with await open_sqlite(cell.db) as store:
+            return [codec.decode(r) for r in await store.read_stream(stream_name(name))]
+
+    return asyncio.run(read())
+
+
+def _running(op) -> bool:
+    return any(n.state == 5 and n.name == "slow" for n in _nodes(op))
+
+
+def _nodes(op):
+    from bt.model import TreeIndex
+
+    return [i.node for i in TreeIndex(metadata_of(op).behavior_tree).nodes.values()]
+
+
+def test_restart_mid_run_suspends_and_resume_finishes(cell: Cell) -> None:
+    text = f'root {{ sequence {{ children {wait(0.01, "quick")} children {wait(5, "slow")} }} }}'
+    op = cell.client.create(tree(text))
+    cell.client.start(op.name)
+    cell.client.wait_for(op.name, _running)
+    cell.restart()  # the skill dies with the process
+
+    op = cell.client.get(op.name)
+    assert state_of(op) == S.SUSPENDED
+    changes = [e for e in events_of(cell, op.name) if isinstance(e, ev.OperationStateChanged)]
+    assert changes[-1].from_state == S.RUNNING and changes[-1].to_state == S.SUSPENDED
+    assert "restarted" in changes[-1].reason and "executive.wait" in changes[-1].reason
+    # A suspended operation stays suspended across another restart.
+    cell.restart()
+    assert state_of(cell.client.get(op.name)) == S.SUSPENDED
+
+    cell.client.resume(op.name)
+    cell.client.wait_for(op.name, _running)
+    cell.client.cancel(op.name)  # (5 s is long; cancel the re-run instead of waiting)
+    assert state_of(cell.client.wait_stopped(op.name)) == S.CANCELED
+    starts = [e for e in events_of(cell, op.name) if isinstance(e, ev.SkillCallStarted)]
+    assert [s.skill_id for s in starts] == ["executive.wait", "executive.wait"]
+
+
+def test_restart_while_canceling_ends_canceled(cell: Cell) -> None:
+    op = cell.client.create(tree(f'root {{ sequence {{ children {wait(5, "slow")} }} }}'))
+    cell.client.start(op.name)
+    cell.client.wait_for(op.name, _running)
+    # Cancel, and restart before the skill reports back: freeze the skill's cancellation by
+    # stopping the server right after the CANCELING state is committed.
+    cell.client.cancel(op.name)
+    cell.restart()
+    op = cell.client.get(op.name)
+    assert state_of(op) == S.CANCELED
+    assert all(n.state in (1, 10) for n in _nodes(op))  # ACCEPTED or CANCELED
