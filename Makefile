@@ -20,7 +20,7 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) proto/generate.py --check
-	$(PY) ../shared/spec/check_wire_contract.py --proto-root proto
+	$(PY) tests/contract/check_wire_contract.py --proto-root proto
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q
 

@@ -19,11 +19,12 @@ tick then finishes it. Rules that hold for every node:
 
 from __future__ import annotations
 
+import contextlib
 import enum
 from dataclasses import dataclass
 
 from executive_pb.executive.v1 import events_pb2 as ev
-from executive_pb.intrinsic.executive import any_list_pb2
+from executive_pb.intrinsic.executive import any_list_pb2, behavior_tree_pb2
 from executive_pb.intrinsic.status import extended_status_pb2
 from google.protobuf import any_pb2, descriptor_pool, timestamp_pb2
 from google.protobuf.message import Message
@@ -44,6 +45,7 @@ from bt.state import (
 
 ExtendedStatus = extended_status_pb2.ExtendedStatus
 Disabled = NodeState.ExecutionSettings
+Breakpoint = behavior_tree_pb2.BehaviorTree.Breakpoint
 
 
 class Pending(enum.Enum):
@@ -64,6 +66,13 @@ class TickOptions:
     now: timestamp_pb2.Timestamp
     allow_start: bool = True
     cancel: bool = False
+    # Step-wise execution: suspend whenever a node finishes, except nodes in `step_over`.
+    step_wise: bool = False
+    step_over: frozenset[NodeKey] = frozenset()
+
+
+class _Halt(Exception):
+    """Stop the tick here: the operation suspends before anything else reacts."""
 
 
 class Engine:
@@ -82,7 +91,23 @@ class Engine:
         """Advance the tree from `root` as far as it can go without waiting; return the events."""
         self._events = []
         self._opts = opts
-        self._drive(root, opts.cancel)
+        # On _Halt every event so far is applied; the next tick resumes from the state.
+        with contextlib.suppress(_Halt):
+            self._drive(root, opts.cancel)
+        return self._events
+
+    def settle(self, opts: TickOptions) -> list[Message]:
+        """While suspending: finish the task nodes whose skill calls returned, nothing else."""
+        self._events = []
+        self._opts = opts
+        for call in list(self.state.calls.values()):
+            rt = self.state.nodes[call.key]
+            if (
+                not call.in_flight
+                and rt.call_id == call.call_id
+                and rt.state in (NodeState.RUNNING, NodeState.CANCELING)
+            ):
+                self._update_task(self.index.info(call.key), False)
         return self._events
 
     def emit(self, event: Message) -> None:
@@ -98,6 +123,12 @@ class Engine:
             if cancel or not self._opts.allow_start:
                 return rt.state
             self._set_state(key, NodeState.SELECTED)
+            if self.index.info(key).node.decorators.breakpoint == Breakpoint.BEFORE:
+                self._suspend(
+                    key,
+                    ev.SuspendRequested.KIND_BREAKPOINT_BEFORE,
+                    f"breakpoint before node {self._name(self.index.info(key))}",
+                )
         if rt.state in (NodeState.SELECTED, NodeState.EVALUATING_CONDITION):
             self._enter(key, cancel)
         if rt.state in (NodeState.RUNNING, NodeState.CANCELING):
@@ -192,6 +223,26 @@ class Engine:
         self.emit(event)
         if to_state == NodeState.FAILED:
             self._emit_failure_status(self.index.info(key), status)
+        if to_state in (NodeState.SUCCEEDED, NodeState.FAILED) and self._opts.allow_start:
+            self._maybe_pause_after(key)
+
+    def _maybe_pause_after(self, key: NodeKey) -> None:
+        info = self.index.info(key)
+        if info.node.decorators.breakpoint == Breakpoint.AFTER:
+            self._suspend(
+                key,
+                ev.SuspendRequested.KIND_BREAKPOINT_AFTER,
+                f"breakpoint after node {self._name(info)}",
+            )
+        if self._opts.step_wise and key not in self._opts.step_over:
+            self._suspend(
+                key, ev.SuspendRequested.KIND_STEP, f"step-wise: node {self._name(info)} finished"
+            )
+
+    def _suspend(self, key: NodeKey, kind: int, reason: str) -> None:
+        """Ask the operation to suspend at this node, and stop the tick before anyone reacts."""
+        self.emit(ev.SuspendRequested(tree_id=key[0], node_id=key[1], reason=reason, kind=kind))
+        raise _Halt
 
     def _fail(self, key: NodeKey, status: ExtendedStatus) -> None:
         self._finish(key, NodeState.FAILED, NodeState.FAILED_EXECUTION, status)
@@ -562,12 +613,10 @@ class Engine:
         elif not info.node.debug.HasField("suspend"):
             self._finish(info.key, NodeState.SUCCEEDED)
         elif not rt.suspend_requested:
-            self.emit(
-                ev.SuspendRequested(
-                    tree_id=info.key[0],
-                    node_id=info.key[1],
-                    reason=f"debug node {self._name(info)} suspends the operation",
-                )
+            self._suspend(
+                info.key,
+                ev.SuspendRequested.KIND_DEBUG_NODE,
+                f"debug node {self._name(info)} suspends the operation",
             )
         elif self._opts.allow_start:
             if info.node.debug.suspend.fail_on_resume:

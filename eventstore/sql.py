@@ -21,6 +21,7 @@ from sqlalchemy import Select, func, select
 from sqlalchemy.ext.asyncio import AsyncEngine
 
 from ._sql import translate_errors
+from .bulk import BulkInsertFactory, core_bulk_insert
 from .recorder import ANY_VERSION, NewEvent, StoreClosedError, StoredEvent
 from .schema import events, from_micros
 from .subscriptions import SubscriptionHub
@@ -52,6 +53,8 @@ class SQLRecorder:
         max_batch_events: Close a batch once it holds this many events.
         subscriber_buffer: Live events buffered per subscription before it falls back
             to reading the table.
+        bulk_insert: Makes the writer's row inserter; backends may pass a faster one
+            for their driver.
     """
 
     def __init__(
@@ -62,6 +65,7 @@ class SQLRecorder:
         max_batch_requests: int = 1000,
         max_batch_events: int = 10_000,
         subscriber_buffer: int = 10_000,
+        bulk_insert: BulkInsertFactory = core_bulk_insert,
     ) -> None:
         self._write_engine = write_engine
         self._read_engine = read_engine
@@ -71,6 +75,7 @@ class SQLRecorder:
             self._hub,
             max_batch_requests=max_batch_requests,
             max_batch_events=max_batch_events,
+            bulk_insert=bulk_insert,
         )
         self._closed = False
         self._close_lock = asyncio.Lock()

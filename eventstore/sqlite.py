@@ -8,24 +8,37 @@ it writes, reads or migrates, runs with
 * ``PRAGMA synchronous=FULL``: a commit is on disk (the WAL fsynced) before it returns,
   which is what lets ``append`` promise durability.
 
-The sqlite3 driver's own transaction handling is switched off on writing connections
-(it does not BEGIN before SELECTs or DDL) and SQLAlchemy emits ``BEGIN IMMEDIATE``
-instead, so a transaction takes the write lock up front: the writer's version reads
-and inserts, and a migration's check and upgrade, are each one serialised transaction.
+Transactions: migrations switch the sqlite3 driver's own transaction handling off (it
+does not BEGIN before DDL) and emit ``BEGIN IMMEDIATE``, so that a migration's check
+and upgrade are one transaction, serialised against other processes opening the file.
+The writer keeps the driver's implicit BEGIN, which it issues in the same call as the
+batch's INSERT, saving a round trip to the driver's thread per commit: its transactions
+hold nothing but that INSERT (the writer trusts its caches, being the only writer).
+Readers run in autocommit, one statement each.
+
+The writer's INSERT goes straight to aiosqlite's ``Connection.executemany`` (one round
+trip to the connection's thread) rather than through SQLAlchemy's cursor adapter
+(three: create, execute, close): at group-commit rates these hops, not SQLite, are
+what limit throughput. The SQL is still compiled by SQLAlchemy Core, and driver errors
+are wrapped in SQLAlchemy's exception types, so the store translates them as usual.
 """
 
 from __future__ import annotations
 
 import asyncio
+import sqlite3
 from pathlib import Path
 from typing import Any
 
+import aiosqlite
 from sqlalchemy import Connection, create_engine, event, pool
 from sqlalchemy.engine.interfaces import DBAPIConnection
+from sqlalchemy.exc import DBAPIError
 from sqlalchemy.ext.asyncio import AsyncConnection, AsyncEngine, create_async_engine
 from sqlalchemy.pool import ConnectionPoolEntry
 
 from ._sql import translate_errors
+from .bulk import BulkInsert, Row, compile_insert
 from .migrate import upgrade_to_head
 from .sql import SQLRecorder
 
@@ -67,6 +80,24 @@ def _install_pragmas(engine: Any, busy_timeout_ms: int, *, explicit_begin: bool)
             connection.exec_driver_sql("BEGIN IMMEDIATE")
 
 
+async def _aiosqlite_bulk_insert(connection: AsyncConnection) -> BulkInsert:
+    """Return a :data:`~eventstore.bulk.BulkInsert` on the aiosqlite connection itself."""
+    sql, positional = compile_insert(connection.dialect)
+    assert positional  # qmark
+    driver: aiosqlite.Connection = (await connection.get_raw_connection()).driver_connection
+
+    async def insert_rows(rows: list[Row]) -> None:
+        try:
+            # The returned cursor is dropped unclosed: closing it would cost another
+            # round trip, and a sqlite3 cursor holds nothing after executemany.
+            await driver.executemany(sql, rows)
+        except sqlite3.Error as exc:
+            # As SQLAlchemy's own execution would: IntegrityError, OperationalError, ...
+            raise DBAPIError.instance(sql, None, exc, sqlite3.Error) from exc
+
+    return insert_rows
+
+
 def _migrate(path: Path, busy_timeout_ms: int) -> None:
     """Upgrade the database file to the head revision (synchronously, in a thread)."""
     engine = create_engine(f"sqlite:///{path}", poolclass=pool.NullPool)
@@ -81,7 +112,9 @@ def _migrate(path: Path, busy_timeout_ms: int) -> None:
 class SQLiteRecorder(SQLRecorder):
     """The event store on one SQLite file. Create it with :func:`open_sqlite`."""
 
-    def __init__(self, path: Path, write_engine: AsyncEngine, read_engine: AsyncEngine, **kwargs: Any) -> None:
+    def __init__(
+        self, path: Path, write_engine: AsyncEngine, read_engine: AsyncEngine, **kwargs: Any
+    ) -> None:
         super().__init__(write_engine, read_engine, **kwargs)
         self.path = path
 
@@ -136,12 +169,12 @@ async def open_sqlite(
         SchemaTooNewError: The file was migrated by a newer version of the executive.
         StorageError: The file cannot be opened or migrated.
     """
-    path = Path(path).resolve()
+    path = await asyncio.to_thread(Path(path).resolve)
     busy_timeout_ms = int(busy_timeout * 1000)
     await asyncio.to_thread(_migrate, path, busy_timeout_ms)
     url = f"sqlite+aiosqlite:///{path}"
     write_engine = create_async_engine(url, pool_size=1, max_overflow=0)
-    _install_pragmas(write_engine.sync_engine, busy_timeout_ms, explicit_begin=True)
+    _install_pragmas(write_engine.sync_engine, busy_timeout_ms, explicit_begin=False)
     # Reads are single statements: AUTOCOMMIT keeps no transaction (and so no WAL
     # snapshot) open between them.
     read_engine = create_async_engine(
@@ -155,6 +188,7 @@ async def open_sqlite(
         max_batch_requests=max_batch_requests,
         max_batch_events=max_batch_events,
         subscriber_buffer=subscriber_buffer,
+        bulk_insert=_aiosqlite_bulk_insert,
     )
     try:
         await store.start()

@@ -17,16 +17,20 @@ A second writer would not corrupt anything (the primary key and the unique
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import time
 from collections import deque
 from collections.abc import Awaitable, Callable, Sequence
 from dataclasses import dataclass
+from datetime import datetime
 from typing import Any, TypeVar
 
-from sqlalchemy import func, insert, select
+from sqlalchemy import func, select
+from sqlalchemy.exc import SQLAlchemyError
 from sqlalchemy.ext.asyncio import AsyncConnection, AsyncEngine
 
 from ._sql import copy_error, transaction, translate_errors
+from .bulk import BulkInsert, BulkInsertFactory, Row, core_bulk_insert
 from .recorder import (
     ANY_VERSION,
     ConcurrencyError,
@@ -45,7 +49,6 @@ T = TypeVar("T")
 # SQLite allows 32766 bound parameters per statement; PostgreSQL 65535.
 _IN_CHUNK = 500
 
-_INSERT = insert(events)
 _HEAD = select(func.coalesce(func.max(events.c.seq), 0))
 
 
@@ -76,12 +79,30 @@ class _Append:
 
 @dataclass(slots=True)
 class _Plan:
-    # What a batch will do, decided before any row is written.
-    accepted: list[tuple[_Append, list[StoredEvent]]]
+    # What a batch will do, decided before any row is written. An accepted request is
+    # (request, seq of its first event); its events' versions follow from ``versions``.
+    accepted: list[tuple[_Append, int, int]]
     rejected: list[tuple[_Append, ConcurrencyError]]
-    rows: list[dict[str, Any]]
+    rows: list[Row]
     head: int
     versions: dict[str, int]
+    recorded_at: datetime
+
+    def results(self) -> list[list[StoredEvent]]:
+        """Build the StoredEvents of every accepted request (in ``accepted`` order)."""
+        recorded_at = self.recorded_at
+        results: list[list[StoredEvent]] = []
+        for request, first_seq, first_version in self.accepted:
+            stream = request.stream
+            results.append(
+                [
+                    StoredEvent(
+                        first_seq + i, stream, first_version + i, e.type, e.data, recorded_at
+                    )
+                    for i, e in enumerate(request.events)
+                ]
+            )
+        return results
 
 
 @dataclass(slots=True)
@@ -100,6 +121,7 @@ class GroupCommitWriter:
         max_batch_requests: At most this many appends per transaction.
         max_batch_events: Stop adding appends to a batch once it has this many events
             (a single larger append still goes alone).
+        bulk_insert: Makes the function that inserts a batch's rows.
     """
 
     def __init__(
@@ -109,6 +131,7 @@ class GroupCommitWriter:
         *,
         max_batch_requests: int = 1000,
         max_batch_events: int = 10_000,
+        bulk_insert: BulkInsertFactory = core_bulk_insert,
     ) -> None:
         self._engine = engine
         self._hub = hub
@@ -118,6 +141,8 @@ class GroupCommitWriter:
         self._wakeup = asyncio.Event()
         self._closing = False
         self._connection: AsyncConnection | None = None
+        self._make_bulk_insert = bulk_insert
+        self._insert: BulkInsert | None = None
         self._task: asyncio.Task[None] | None = None
         # Caches, valid only while this is the database's sole writer. None/absent
         # means "ask the database".
@@ -231,22 +256,26 @@ class GroupCommitWriter:
         connection = self._connection
         assert connection is not None
         try:
-            async with transaction(connection, "append"):
+            async with transaction(connection, "append") as tx:
                 await self._load_caches(connection, batch)
                 plan = self._plan(batch)
                 if plan.rows:
-                    await connection.execute(_INSERT, plan.rows)
+                    if self._insert is None:
+                        self._insert = await self._make_bulk_insert(connection)
+                    await self._insert(plan.rows)
+                # Building the results is pure CPU: do it while the disk syncs.
+                tx.while_committing = plan.results
         except EventStoreError as exc:
-            self._head = None
-            self._versions.clear()
+            await self._after_failure(connection)
             for request in batch:
                 if not request.future.done():
                     request.future.set_exception(copy_error(exc))
             return
+        results: list[list[StoredEvent]] = tx.result
         self._head = plan.head
         self._versions.update(plan.versions)
         committed: list[StoredEvent] = []
-        for request, stored in plan.accepted:
+        for (request, _, _), stored in zip(plan.accepted, results, strict=True):
             committed.extend(stored)
             if not request.future.done():
                 request.future.set_result(stored)
@@ -260,6 +289,16 @@ class GroupCommitWriter:
         stats.conflicts += len(plan.rejected)
         if committed:
             self._hub.publish(committed)
+
+    async def _after_failure(self, connection: AsyncConnection) -> None:
+        # The database may hold other than we believe (another writer?), and a failed
+        # COMMIT can leave the driver connection mid-transaction: forget the caches and
+        # replace the connection (SQLAlchemy reconnects on its next use).
+        self._head = None
+        self._versions.clear()
+        self._insert = None
+        with contextlib.suppress(SQLAlchemyError):
+            await connection.invalidate()
 
     async def _load_caches(self, connection: AsyncConnection, batch: list[_Append]) -> None:
         if self._head is None:
@@ -279,16 +318,15 @@ class GroupCommitWriter:
 
     def _plan(self, batch: list[_Append]) -> _Plan:
         # Pure Python: decide each request against the versions as they will be after
-        # the earlier requests of the batch, and build the rows and the results.
+        # the earlier requests of the batch, and build the rows.
         assert self._head is not None
         seq = self._head
         micros = time.time_ns() // 1000
-        recorded_at = from_micros(micros)
         versions = self._versions
         in_batch: dict[str, int] = {}
-        accepted: list[tuple[_Append, list[StoredEvent]]] = []
+        accepted: list[tuple[_Append, int, int]] = []
         rejected: list[tuple[_Append, ConcurrencyError]] = []
-        rows: list[dict[str, Any]] = []
+        rows: list[Row] = []
         for request in batch:
             stream = request.stream
             version = in_batch.get(stream)
@@ -298,21 +336,10 @@ class GroupCommitWriter:
             if expected != ANY_VERSION and expected != version:
                 rejected.append((request, ConcurrencyError(stream, expected, version)))
                 continue
-            stored: list[StoredEvent] = []
+            accepted.append((request, seq + 1, version + 1))
             for event in request.events:
                 seq += 1
                 version += 1
-                stored.append(StoredEvent(seq, stream, version, event.type, event.data, recorded_at))
-                rows.append(
-                    {
-                        "seq": seq,
-                        "stream": stream,
-                        "version": version,
-                        "type": event.type,
-                        "data": event.data,
-                        "recorded_at": micros,
-                    }
-                )
+                rows.append((seq, stream, version, event.type, event.data, micros))
             in_batch[stream] = version
-            accepted.append((request, stored))
-        return _Plan(accepted, rejected, rows, seq, in_batch)
+        return _Plan(accepted, rejected, rows, seq, in_batch, from_micros(micros))

@@ -58,6 +58,7 @@ class OperationState:
     running_since: timestamp_pb2.Timestamp | None = None
     execution_mode: int = ExecutionMode.EXECUTION_MODE_UNSPECIFIED
     deleted: bool = False
+    step_over: tuple[str, int] | None = None  # step-wise NEXT: this subtree runs through
     history: list[int] = field(default_factory=list)  # every state the stream recorded
 
     @property
@@ -117,6 +118,12 @@ def _add_running_time(s: OperationState, until: timestamp_pb2.Timestamp) -> None
 
 def _resumed(s: OperationState, e: ev.OperationResumed) -> None:
     s.execution_mode = e.execution_mode
+    s.step_over = (e.step_over_tree_id, e.step_over_node_id) if e.step_over else None
+
+
+def _decorators_changed(s: OperationState, e: ev.NodeDecoratorsChanged) -> None:
+    assert s.index is not None
+    s.index.info((e.tree_id, e.node_id)).node.decorators.CopyFrom(e.decorators)
 
 
 def _reset(s: OperationState, e: ev.OperationReset) -> None:
@@ -130,6 +137,7 @@ def _reset(s: OperationState, e: ev.OperationReset) -> None:
     s.execution_time = None
     s.running_since = None
     s.execution_mode = ExecutionMode.EXECUTION_MODE_UNSPECIFIED
+    s.step_over = None
 
 
 def _deleted(s: OperationState, e: ev.OperationDeleted) -> None:
@@ -142,6 +150,7 @@ _EVOLVERS = {
     ev.OperationStateChanged: _state_changed,
     ev.OperationResumed: _resumed,
     ev.OperationReset: _reset,
+    ev.NodeDecoratorsChanged: _decorators_changed,
     ev.OperationDeleted: _deleted,
 }
 
@@ -206,22 +215,31 @@ def decide_start(
     )
     started.tracing_info.skill_trace_handling = req.skill_trace_handling
     started.resources.update(req.resources)
+    if req.HasField("start_tree_id"):
+        started.start_tree_id = req.start_tree_id
+        started.start_node_id = req.start_node_id
     return [started, transition(s, S.PREPARING, at)]
 
 
 def _check_start_options(
     s: OperationState, req: executive_service_pb2.StartOperationRequest
 ) -> None:
-    # The operator-controls issue implements these; until then they are refused clearly.
-    if req.execution_mode == ExecutionMode.EXECUTION_MODE_STEP_WISE:
+    if req.HasField("start_tree_id") != req.HasField("start_node_id"):
+        raise InvalidRequestError("start_tree_id and start_node_id must be given together")
+    if req.HasField("start_tree_id"):
+        assert s.index is not None
+        if req.start_tree_id not in s.index.trees:
+            raise InvalidRequestError(
+                f"start_tree_id {req.start_tree_id!r} is not a tree of operation {s.name}"
+            )
+        if (req.start_tree_id, req.start_node_id) not in s.index.nodes:
+            raise InvalidRequestError(
+                f"start_node_id: tree {req.start_tree_id!r} has no node {req.start_node_id}"
+            )
+    if req.recovery_nodes and (req.HasField("start_tree_id") or req.execution_mode):
         raise InvalidRequestError(
-            "execution_mode STEP_WISE is not supported yet (operator "
-            "controls are not implemented in this version)"
-        )
-    if req.HasField("start_tree_id") or req.HasField("start_node_id"):
-        raise InvalidRequestError(
-            "start_tree_id/start_node_id are not supported yet (operator "
-            "controls are not implemented in this version)"
+            "recovery_nodes cannot be combined with start_tree_id/start_node_id or an "
+            "execution_mode"
         )
     if req.recovery_nodes:
         raise InvalidRequestError(
@@ -249,12 +267,16 @@ def decide_resume(
 ) -> list[Message]:
     require(s, "ResumeOperation")
     Mode = executive_service_pb2.ResumeOperationRequest.ResumeMode
-    if req.mode in (Mode.STEP, Mode.NEXT):
+    step_wise = s.execution_mode == ExecutionMode.EXECUTION_MODE_STEP_WISE
+    if req.mode in (Mode.STEP, Mode.NEXT) and not step_wise:
         _step_outside_step_wise(s, req.mode)
-
     mode = ExecutionMode.EXECUTION_MODE_NORMAL if req.mode == Mode.CONTINUE else s.execution_mode
+    resumed = ev.OperationResumed(execution_mode=mode, at=at)
+    if req.mode == Mode.NEXT and s.run.suspend_requests:
+        resumed.step_over = True
+        resumed.step_over_tree_id, resumed.step_over_node_id = s.run.suspend_requests[-1]
     return [
-        ev.OperationResumed(execution_mode=mode, at=at),
+        resumed,
         *resume_events(s.run, at),
         transition(s, S.RUNNING, at, reason="ResumeOperation"),
     ]

@@ -9,12 +9,13 @@ durable. Readers get a view rendered from committed state only.
 from __future__ import annotations
 
 import asyncio
+import copy
 import logging
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 from executive_pb.executive.v1 import events_pb2 as ev
-from executive_pb.intrinsic.executive import run_metadata_pb2
+from executive_pb.intrinsic.executive import executive_execution_mode_pb2, run_metadata_pb2
 from executive_pb.intrinsic.status import extended_status_pb2
 from google.protobuf import any_pb2, timestamp_pb2
 from google.protobuf.message import Message
@@ -27,6 +28,7 @@ from bt.status import node_status
 from eventstore import Recorder
 from executive import codec
 from executive.aggregate import OperationState, evolve, stream_name, transition
+from executive.controls import abandon_status
 from executive.errors import ExecutiveError
 from executive.views import run_metadata
 from skills import SkillCanceled, SkillContext, SkillError, SkillRegistry, skill_status
@@ -35,6 +37,7 @@ if TYPE_CHECKING:
     from executive.application import Clock
 
 S = run_metadata_pb2.RunMetadata.State
+ExecutionMode = executive_execution_mode_pb2.ExecutionMode
 Outcome = ev.SkillCallFinished
 ExtendedStatus = extended_status_pb2.ExtendedStatus
 Decide = Callable[[OperationState, timestamp_pb2.Timestamp], Sequence[Message]]
@@ -59,6 +62,7 @@ class Operation:
         self._changed = asyncio.Condition()
         self._calls: dict[str, tuple[asyncio.Task[None], SkillContext]] = {}
         self._view: run_metadata_pb2.RunMetadata | None = None
+        self._view_state: OperationState | None = None
         self._view_version = -1
         self._deciding = False
 
@@ -72,16 +76,25 @@ class Operation:
         """The RunMetadata of the committed state (never of a step still being appended)."""
         if not self._deciding and self._view_version != self.state.version:
             self._view = run_metadata(self.state)
+            self._view_state = copy.copy(self.state)
             self._view_version = self.state.version
         assert self._view is not None
         return self._view
+
+    def committed_state(self) -> OperationState:
+        """The state `metadata()` renders: what `views.operation` may read (done, result,
+        error), never a step still being appended. A shallow copy: evolve replaces those
+        fields, it does not change them in place."""
+        self.metadata()
+        assert self._view_state is not None
+        return self._view_state
 
     async def wait(self, predicate: Callable[[OperationState], bool], seconds: float) -> bool:
         """Wait until `predicate(state)` holds for committed state, at most `seconds`."""
         async with self._changed:
             try:
                 await asyncio.wait_for(
-                    self._changed.wait_for(lambda: predicate(self.state)), seconds
+                    self._changed.wait_for(lambda: predicate(self.committed_state())), seconds
                 )
             except TimeoutError:
                 return False
@@ -108,6 +121,7 @@ class Operation:
                 raise
             record.accepted = True
             await self._commit([record, *events], applied=False)
+            self._dispatch(events)
             await self._advance_locked()
 
     async def record_only(self, record: ev.CommandRecorded) -> None:
@@ -170,12 +184,22 @@ class Operation:
         if s.state == S.PREPARING:
             emit(transition(s, S.RUNNING, now, reason="tree bound"))
         assert s.index is not None
-        opts = TickOptions(now=now, allow_start=s.state == S.RUNNING, cancel=s.state == S.CANCELING)
-        ticked = Engine(s.index, s.run).tick(s.root, opts)
+        opts = TickOptions(
+            now=now,
+            allow_start=s.state == S.RUNNING,
+            cancel=s.state == S.CANCELING,
+            step_wise=s.execution_mode == ExecutionMode.EXECUTION_MODE_STEP_WISE,
+            step_over=self._step_over(),
+        )
+        engine = Engine(s.index, s.run)
+        ticked = engine.settle(opts) if s.state == S.SUSPENDING else engine.tick(s.root, opts)
         out.extend(ticked)
         root = s.run.nodes[s.root]
+        abandoned = any(c.outcome == Outcome.OUTCOME_ABANDONED for c in s.run.calls.values())
         if root.state == NodeState.SUCCEEDED:
             emit(self._success(now))
+        elif abandoned and root.state in (NodeState.FAILED, NodeState.CANCELED):
+            emit(self._failure(now, abandon_status(s, now)))
         elif root.state == NodeState.FAILED:
             emit(self._failure(now, root.status))
         elif root.state == NodeState.CANCELED or (
@@ -190,6 +214,12 @@ class Operation:
                 emit(event)
             emit(transition(s, S.SUSPENDED, now, reason="every running node has finished"))
         return out
+
+    def _step_over(self) -> frozenset[tuple[str, int]]:
+        s = self.state
+        if s.step_over is None or s.index is None:
+            return frozenset()
+        return frozenset({s.step_over, *s.index.descendants(s.step_over)})
 
     def _success(self, now: timestamp_pb2.Timestamp) -> Message:
         s = self.state
@@ -256,6 +286,12 @@ class Operation:
                 running = self._calls.get(event.call_id)
                 if running is not None:
                     running[1].cancel_requested.set()
+            elif (isinstance(event, ev.SkillCallFinished)
+                  and event.outcome == Outcome.OUTCOME_ABANDONED):
+                # Abandoned: stop waiting for the skill; whatever it does now is not recorded.
+                abandoned = self._calls.pop(event.call_id, None)
+                if abandoned is not None:
+                    abandoned[0].cancel()
 
     def start_call(self, call: SkillCall) -> None:
         context = SkillContext(call_id=call.call_id, skill_id=call.skill_id)
@@ -276,6 +312,9 @@ class Operation:
         finished = await self._call_skill(call, context)
         finished.call_id = call.call_id
         async with self._lock:
+            known = self.state.run.calls.get(call.call_id)
+            if known is None or not known.in_flight:
+                return  # abandoned (ForceAbandonOperation) while the skill ran
             finished.at.CopyFrom(self._clock())
             self._calls.pop(call.call_id, None)
             await self._commit([finished], applied=False)

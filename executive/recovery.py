@@ -8,13 +8,13 @@ the process). ResumeOperation then runs the interrupted skill calls again (at-le
 
 from __future__ import annotations
 
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import run_metadata_pb2
 from google.protobuf import timestamp_pb2
 from google.protobuf.message import Message
 
 from bt.engine import suspend_events
 from executive.aggregate import OperationState, transition
-from executive_pb.executive.v1 import events_pb2 as ev
-from executive_pb.intrinsic.executive import run_metadata_pb2
 
 S = run_metadata_pb2.RunMetadata.State
 INTERRUPTED = frozenset({S.PREPARING, S.RUNNING, S.SUSPENDING})

@@ -26,10 +26,17 @@ class ServeConfig:
     db: Path = Path("executive.db")
     listen: str = "127.0.0.1:50051"
     max_operations: int = 1
+    test_skills: bool = False  # also register the misbehaving skills of skills.testing
 
 
-def default_skills() -> SkillRegistry:
-    return SkillRegistry(builtin_skills())
+def default_skills(*, test_skills: bool = False) -> SkillRegistry:
+    registry = SkillRegistry(builtin_skills())
+    if test_skills:
+        from skills.testing import test_skills as extra
+
+        for skill in extra():
+            registry.register(skill)
+    return registry
 
 
 @dataclass

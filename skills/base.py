@@ -13,7 +13,7 @@ import logging
 from abc import ABC, abstractmethod
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from executive_pb.intrinsic.status import extended_status_pb2
 from google.protobuf.message import Message
@@ -57,6 +57,8 @@ class SkillContext:
     logger: logging.Logger = field(default_factory=lambda: logging.getLogger("executive.skills"))
     # Waiting goes through the context so a caller can substitute its clock.
     sleep_fn: Callable[[float], Awaitable[None]] = asyncio.sleep
+    # The simulated world of the operation (a `sim.World`), for skills that move it.
+    world: Any = None
 
     async def sleep(self, seconds: float) -> None:
         """Wait `seconds`, or raise SkillCanceled as soon as cancellation is requested."""

@@ -26,7 +26,8 @@ class Cell:
         self.client = ExecutiveClient(self.embedded.address)
 
     def _config(self) -> ServeConfig:
-        return ServeConfig(db=self.db, listen="127.0.0.1:0", max_operations=self.max_operations)
+        return ServeConfig(db=self.db, listen="127.0.0.1:0", max_operations=self.max_operations,
+                           test_skills=True)
 
     @property
     def app(self):  # the application inside the server, for white-box checks

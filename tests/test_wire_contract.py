@@ -9,10 +9,18 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-CHECKER = ROOT.parent / "shared" / "spec" / "check_wire_contract.py"
+# A copy of the shared spec travels with the repository so a clean clone checks itself anywhere.
+CONTRACT = ROOT / "tests" / "contract"
+CHECKER = CONTRACT / "check_wire_contract.py"
+SHARED_SPEC = ROOT.parent / "shared" / "spec"
 
 
-@pytest.mark.skipif(not CHECKER.exists(), reason="shared/spec is not beside the checkout")
+@pytest.mark.skipif(not SHARED_SPEC.exists(), reason="shared/spec is not beside the checkout")
+@pytest.mark.parametrize("name", ["check_wire_contract.py", "wire_contract.json", "lifecycle.md"])
+def test_the_vendored_contract_is_the_shared_one(name: str) -> None:
+    assert (CONTRACT / name).read_bytes() == (SHARED_SPEC / name).read_bytes()
+
+
 def test_protos_match_the_wire_contract() -> None:
     out = subprocess.run(
         [sys.executable, str(CHECKER), "--proto-root", str(ROOT / "proto")],

@@ -14,9 +14,9 @@ from executive_pb.intrinsic.executive import executive_service_pb2_grpc as pb_gr
 from google.longrunning import operations_pb2
 from google.protobuf import empty_pb2
 
-from executive import aggregate, views
+from executive import aggregate, controls, views
 from executive.application import Executive
-from executive.errors import InvalidRequestError, NotImplementedYetError, PreconditionError
+from executive.errors import InvalidRequestError, PreconditionError
 from executive.lifecycle import TERMINAL
 from executive.operation import Operation
 from executive.service.actor import actor_of
@@ -24,11 +24,10 @@ from executive.service.errors import translate_errors
 
 DEFAULT_WAIT_S = 3600.0
 DEADLINE_MARGIN_S = 0.25  # WaitOperation answers this long before the caller's deadline
-CONTROLS_LATER = "is part of the operator controls, which this version does not implement yet"
 
 
 def _op(op: Operation) -> operations_pb2.Operation:
-    return views.operation(op.state, op.metadata())
+    return views.operation(op.committed_state(), op.metadata())
 
 
 class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
@@ -83,7 +82,7 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
             metadata = views.masked(op.metadata(), request.metadata_fieldmask)
         elif kind == "view" and request.view == pb.GetOperationViewRequest.VIEW_STATE_ONLY:
             metadata = views.state_only(op.metadata())
-        return views.operation(op.state, metadata)
+        return views.operation(op.committed_state(), metadata)
 
     @translate_errors
     async def DeleteOperation(
@@ -162,50 +161,56 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
         )
         return empty_pb2.Empty()
 
-    async def _later(
-        self, command: str, request: object, context: grpc.aio.ServicerContext, name: str
-    ) -> None:
-        self.app.get(name)  # an unknown operation is still NOT_FOUND
-        raise NotImplementedYetError(f"{command} {CONTROLS_LATER}")
+    async def _control(self, name: str, command: str, request: object,
+                       context: grpc.aio.ServicerContext, decide: object) -> Operation:
+        return await self.app.command(name, command, request, actor_of(context), decide)  # type: ignore[arg-type]
 
     @translate_errors
     async def ForceAbandonOperation(
         self, request: pb.ForceAbandonOperationRequest, context: grpc.aio.ServicerContext
     ) -> empty_pb2.Empty:
-        await self._later("ForceAbandonOperation", request, context, request.name)
+        await self._control(request.name, "ForceAbandonOperation", request, context,
+                            controls.decide_force_abandon)
         return empty_pb2.Empty()
 
     @translate_errors
     async def CreateBreakpoint(
         self, request: pb.CreateBreakpointRequest, context: grpc.aio.ServicerContext
     ) -> behavior_tree_pb2.BehaviorTree.Breakpoint:
-        await self._later("CreateBreakpoint", request, context, request.name)
-        return behavior_tree_pb2.BehaviorTree.Breakpoint()
+        await self._control(request.name, "CreateBreakpoint", request, context,
+                            controls.decide_create_breakpoint(request.breakpoint))
+        return request.breakpoint
 
     @translate_errors
     async def DeleteBreakpoint(
         self, request: pb.DeleteBreakpointRequest, context: grpc.aio.ServicerContext
     ) -> empty_pb2.Empty:
-        await self._later("DeleteBreakpoint", request, context, request.name)
+        bp = request.breakpoint
+        await self._control(request.name, "DeleteBreakpoint", request, context,
+                            controls.decide_delete_breakpoint(bp.tree_id, bp.node_id))
         return empty_pb2.Empty()
 
     @translate_errors
     async def DeleteAllBreakpoints(
         self, request: pb.DeleteAllBreakpointsRequest, context: grpc.aio.ServicerContext
     ) -> empty_pb2.Empty:
-        await self._later("DeleteAllBreakpoints", request, context, request.name)
+        await self._control(request.name, "DeleteAllBreakpoints", request, context,
+                            controls.decide_delete_all_breakpoints)
         return empty_pb2.Empty()
 
     @translate_errors
     async def ListBreakpoints(
         self, request: pb.ListBreakpointsRequest, context: grpc.aio.ServicerContext
     ) -> pb.ListBreakpointsResponse:
-        await self._later("ListBreakpoints", request, context, request.name)
-        return pb.ListBreakpointsResponse()
+        op = self.app.get(request.name)
+        return pb.ListBreakpointsResponse(breakpoints=controls.breakpoints(op.state))
 
     @translate_errors
     async def SetNodeExecutionSettings(
         self, request: pb.SetNodeExecutionSettingsRequest, context: grpc.aio.ServicerContext
     ) -> pb.SetNodeExecutionSettingsResponse:
-        await self._later("SetNodeExecutionSettings", request, context, request.name)
+        await self._control(
+            request.name, "SetNodeExecutionSettings", request, context,
+            controls.decide_execution_settings(request.tree_id, request.node_id,
+                                               request.execution_settings))
         return pb.SetNodeExecutionSettingsResponse()

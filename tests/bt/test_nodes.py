@@ -11,11 +11,6 @@ from typing import Any as AnyType
 
 import grpc
 import pytest
-from google.longrunning import operations_pb2
-from google.protobuf import any_pb2, wrappers_pb2
-from google.rpc import code_pb2
-
-from executive.client import ExecutiveClient, metadata_of
 from executive_pb.intrinsic.executive import (
     any_list_pb2,
     behavior_tree_pb2,
@@ -25,7 +20,12 @@ from executive_pb.intrinsic.executive import (
     run_response_pb2,
 )
 from executive_pb.intrinsic.status import extended_status_pb2
-from tests.conftest import NOOP, Cell, fail, log, task, tree, wait
+from google.longrunning import operations_pb2
+from google.protobuf import any_pb2, wrappers_pb2
+from google.rpc import code_pb2
+
+from executive.client import ExecutiveClient, metadata_of
+from tests.conftest import Cell, fail, log, task, tree, wait
 
 BehaviorTree = behavior_tree_pb2.BehaviorTree
 Node = BehaviorTree.Node
@@ -128,8 +128,13 @@ def result(op: Operation) -> AnyType:
 
 _WRAPPERS = {
     w.DESCRIPTOR.full_name: w
-    for w in (wrappers_pb2.Int64Value, wrappers_pb2.StringValue, wrappers_pb2.BoolValue,
-              wrappers_pb2.DoubleValue, wrappers_pb2.UInt64Value)
+    for w in (
+        wrappers_pb2.Int64Value,
+        wrappers_pb2.StringValue,
+        wrappers_pb2.BoolValue,
+        wrappers_pb2.DoubleValue,
+        wrappers_pb2.UInt64Value,
+    )
 }
 
 
@@ -154,15 +159,19 @@ def py(value: any_pb2.Any) -> AnyType:
 def blackboard(cell: Cell, op: Operation) -> dict[str, AnyType]:
     """Every blackboard value of the operation (all scopes), decoded with `py`."""
     stub = blackboard_service_pb2_grpc.ExecutiveBlackboardStub(cell.client.channel)
-    response = stub.ListBlackboardValues(blackboard_service_pb2.ListBlackboardValuesRequest(
-        operation_name=op.name, view=blackboard_service_pb2.ListBlackboardValuesRequest.FULL))
+    response = stub.ListBlackboardValues(
+        blackboard_service_pb2.ListBlackboardValuesRequest(
+            operation_name=op.name, view=blackboard_service_pb2.ListBlackboardValuesRequest.FULL
+        )
+    )
     return {v.key: py(v.value) for v in response.values}
 
 
 def blackboard_value(cell: Cell, op: Operation, key: str) -> any_pb2.Any:
     stub = blackboard_service_pb2_grpc.ExecutiveBlackboardStub(cell.client.channel)
-    return stub.GetBlackboardValue(blackboard_service_pb2.GetBlackboardValueRequest(
-        key=key, operation_name=op.name)).value
+    return stub.GetBlackboardValue(
+        blackboard_service_pb2.GetBlackboardValueRequest(key=key, operation_name=op.name)
+    ).value
 
 
 # --- building trees in text format --------------------------------------------------------------
@@ -192,11 +201,17 @@ def cel(expression: str) -> str:
     return f'blackboard {{ cel_expression: "{expression}" }}'
 
 
+def store(key: str, source: str, name: str = "") -> str:
+    """A data node writing to `key` from `source` (text of the `input_type` field)."""
+    return (
+        f'{{ {_label(name)} data {{ create_or_update {{ blackboard_key: "{key}" {source} }} }} }}'
+    )
+
+
 def data(key: str, expression: str, name: str = "") -> str:
     """A data node writing the CEL `expression`'s value to `key`."""
     assert '"' not in expression
-    return (f'{{ {_label(name)} data {{ create_or_update {{ blackboard_key: "{key}" '
-            f'cel_expression: "{expression}" }} }} }}')
+    return store(key, f'cel_expression: "{expression}"', name)
 
 
 def decorate(node_text: str, decorators: str) -> str:
@@ -218,24 +233,43 @@ def string_item(text: str) -> str:
 
 
 def test_sequence_runs_all_children_in_order(cell: Cell) -> None:
-    op, md = run(cell, root(seq(
-        log("first", name="a", into="a"),
-        data("b", "a + ' then second'", name="b"),
-        noop("c"),
-        name="main")))
+    op, md = run(
+        cell,
+        root(
+            seq(
+                log("first", name="a", into="a"),
+                data("b", "a + ' then second'", name="b"),
+                noop("c"),
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"main": "SUCCEEDED", "a": "SUCCEEDED", "b": "SUCCEEDED",
-                          "c": "SUCCEEDED"}
+    assert states(md) == {"main": "SUCCEEDED", "a": "SUCCEEDED", "b": "SUCCEEDED", "c": "SUCCEEDED"}
     assert blackboard(cell, op) == {"a": "first", "b": "first then second"}
 
 
 def test_sequence_stops_at_the_first_failure(cell: Cell) -> None:
-    op, md = run(cell, root(seq(
-        noop("a"), fail("b broke", name="b"), noop("c"), log("never", name="d", into="d"),
-        name="main")))
+    op, md = run(
+        cell,
+        root(
+            seq(
+                noop("a"),
+                fail("b broke", name="b"),
+                noop("c"),
+                log("never", name="d", into="d"),
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "FAILED"
-    assert states(md) == {"main": "FAILED", "a": "SUCCEEDED", "b": "FAILED",
-                          "c": "ACCEPTED", "d": "ACCEPTED"}
+    assert states(md) == {
+        "main": "FAILED",
+        "a": "SUCCEEDED",
+        "b": "FAILED",
+        "c": "ACCEPTED",
+        "d": "ACCEPTED",
+    }
     assert reason(md, "main") == reason(md, "b") == "FAILED_EXECUTION"
     assert op.error.message == "b broke"
     assert "d" not in blackboard(cell, op)
@@ -251,20 +285,33 @@ def test_empty_sequence_succeeds(cell: Cell) -> None:
 
 
 def test_parallel_succeeds_when_every_child_succeeds(cell: Cell) -> None:
-    op, md = run(cell, root(par(
-        wait(0.1, name="slow"), wait(0.05, name="fast"), log("x", name="log", into="x"),
-        seq(noop("inner"), name="branch"),
-        name="all")))
+    op, md = run(
+        cell,
+        root(
+            par(
+                wait(0.1, name="slow"),
+                wait(0.05, name="fast"),
+                log("x", name="log", into="x"),
+                seq(noop("inner"), name="branch"),
+                name="all",
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"all": "SUCCEEDED", "slow": "SUCCEEDED", "fast": "SUCCEEDED",
-                          "log": "SUCCEEDED", "branch": "SUCCEEDED", "inner": "SUCCEEDED"}
+    assert states(md) == {
+        "all": "SUCCEEDED",
+        "slow": "SUCCEEDED",
+        "fast": "SUCCEEDED",
+        "log": "SUCCEEDED",
+        "branch": "SUCCEEDED",
+        "inner": "SUCCEEDED",
+    }
     assert blackboard(cell, op) == {"x": "x"}
 
 
 def test_parallel_failure_cancels_running_siblings_then_fails(cell: Cell) -> None:
     # `long` would succeed after 1 s if it were not canceled; `boom` fails at once.
-    op, md = run(cell, root(par(
-        wait(1.0, name="long"), fail("boom", name="boom"), name="both")))
+    op, md = run(cell, root(par(wait(1.0, name="long"), fail("boom", name="boom"), name="both")))
     assert op_state(op) == "FAILED"
     assert states(md) == {"both": "FAILED", "long": "CANCELED", "boom": "FAILED"}
     assert task_state(md, "long") == "CANCELED"
@@ -284,22 +331,37 @@ def test_empty_parallel_succeeds(cell: Cell) -> None:
 
 def _selector(*branches: tuple[str | None, str], name: str = "pick") -> str:
     text = " ".join(
-        f"branches {{ {f'condition {{ {c} }}' if c else ''} node {n} }}" for c, n in branches)
+        f"branches {{ {f'condition {{ {c} }}' if c else ''} node {n} }}" for c, n in branches
+    )
     return f'{{ name: "{name}" selector {{ {text} }} }}'
 
 
 def test_selector_runs_the_first_branch_whose_condition_holds(cell: Cell) -> None:
-    op, md = run(cell, root(seq(
-        data("x", "2", name="set"),
-        _selector((cel("x == 1"), log("one", name="one", into="took")),
-                  (cel("x == 2"), log("two", name="two", into="took")),
-                  (cel("x > 0"), log("positive", name="positive", into="took")),
-                  (None, noop("default"))),
-        name="main")))
+    op, md = run(
+        cell,
+        root(
+            seq(
+                data("x", "2", name="set"),
+                _selector(
+                    (cel("x == 1"), log("one", name="one", into="took")),
+                    (cel("x == 2"), log("two", name="two", into="took")),
+                    (cel("x > 0"), log("positive", name="positive", into="took")),
+                    (None, noop("default")),
+                ),
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"main": "SUCCEEDED", "set": "SUCCEEDED", "pick": "SUCCEEDED",
-                          "one": "ACCEPTED", "two": "SUCCEEDED", "positive": "ACCEPTED",
-                          "default": "ACCEPTED"}
+    assert states(md) == {
+        "main": "SUCCEEDED",
+        "set": "SUCCEEDED",
+        "pick": "SUCCEEDED",
+        "one": "ACCEPTED",
+        "two": "SUCCEEDED",
+        "positive": "ACCEPTED",
+        "default": "ACCEPTED",
+    }
     branches = node(md, "pick").selector.branches
     assert condition(branches[0].condition) == ("FINISHED", False)
     assert condition(branches[1].condition) == ("FINISHED", True)
@@ -314,8 +376,10 @@ def test_selector_branch_without_condition_is_taken(cell: Cell) -> None:
 
 
 def test_selector_result_is_the_chosen_branch_result(cell: Cell) -> None:
-    op, md = run(cell, root(_selector((cel("true"), fail("chosen failed", name="chosen")),
-                                      (None, noop("other")))))
+    op, md = run(
+        cell,
+        root(_selector((cel("true"), fail("chosen failed", name="chosen")), (None, noop("other")))),
+    )
     assert op_state(op) == "FAILED"
     assert states(md) == {"pick": "FAILED", "chosen": "FAILED", "other": "ACCEPTED"}
     assert op.error.message == "chosen failed"
@@ -344,8 +408,7 @@ def test_selector_deprecated_children_are_guarded_by_their_decorator_conditions(
     kids = " ".join(f"children {c}" for c in guarded)
     op, md = run(cell, root(f'{{ name: "pick" selector {{ {kids} }} }}'))
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"pick": "SUCCEEDED", "a": "ACCEPTED", "b": "SUCCEEDED",
-                          "c": "ACCEPTED"}
+    assert states(md) == {"pick": "SUCCEEDED", "a": "ACCEPTED", "b": "SUCCEEDED", "c": "ACCEPTED"}
     assert condition(node(md, "a").decorators.condition) == ("FINISHED", False)
     assert condition(node(md, "b").decorators.condition) == ("FINISHED", True)
     assert blackboard(cell, op) == {"took": "b"}
@@ -363,24 +426,30 @@ def test_selector_deprecated_children_without_satisfied_guard_fail(cell: Cell) -
 
 
 def _fallback(*tries: tuple[str | None, str], name: str = "fb") -> str:
-    text = " ".join(
-        f"tries {{ {f'condition {{ {c} }}' if c else ''} node {n} }}" for c, n in tries)
+    text = " ".join(f"tries {{ {f'condition {{ {c} }}' if c else ''} node {n} }}" for c, n in tries)
     return f'{{ name: "{name}" fallback {{ {text} }} }}'
 
 
 def test_fallback_first_success_wins(cell: Cell) -> None:
-    op, md = run(cell, root(_fallback((None, fail("first try failed", name="t1")),
-                                      (None, log("second", name="t2", into="took")),
-                                      (None, log("third", name="t3", into="took")))))
+    op, md = run(
+        cell,
+        root(
+            _fallback(
+                (None, fail("first try failed", name="t1")),
+                (None, log("second", name="t2", into="took")),
+                (None, log("third", name="t3", into="took")),
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"fb": "SUCCEEDED", "t1": "FAILED", "t2": "SUCCEEDED",
-                          "t3": "ACCEPTED"}
+    assert states(md) == {"fb": "SUCCEEDED", "t1": "FAILED", "t2": "SUCCEEDED", "t3": "ACCEPTED"}
     assert blackboard(cell, op) == {"took": "second"}
 
 
 def test_fallback_fails_when_every_try_fails(cell: Cell) -> None:
-    op, md = run(cell, root(_fallback((None, fail("first", name="t1")),
-                                      (None, fail("second", name="t2")))))
+    op, md = run(
+        cell, root(_fallback((None, fail("first", name="t1")), (None, fail("second", name="t2"))))
+    )
     assert op_state(op) == "FAILED"
     assert states(md) == {"fb": "FAILED", "t1": "FAILED", "t2": "FAILED"}
     assert reason(md, "fb") == "FAILED_EXECUTION"
@@ -391,8 +460,15 @@ def test_fallback_fails_when_every_try_fails(cell: Cell) -> None:
 
 
 def test_fallback_skips_a_try_whose_condition_is_unsatisfied(cell: Cell) -> None:
-    op, md = run(cell, root(_fallback((cel("false"), log("skipped", name="t1", into="took")),
-                                      (cel("true"), log("ran", name="t2", into="took")))))
+    op, md = run(
+        cell,
+        root(
+            _fallback(
+                (cel("false"), log("skipped", name="t1", into="took")),
+                (cel("true"), log("ran", name="t2", into="took")),
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"fb": "SUCCEEDED", "t1": "ACCEPTED", "t2": "SUCCEEDED"}
     tries = node(md, "fb").fallback.tries
@@ -411,8 +487,7 @@ def test_fallback_deprecated_children_form(cell: Cell) -> None:
     kids = " ".join(f"children {c}" for c in (fail("nope", name="c1"), noop("c2"), noop("c3")))
     op, md = run(cell, root(f'{{ name: "fb" fallback {{ {kids} }} }}'))
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"fb": "SUCCEEDED", "c1": "FAILED", "c2": "SUCCEEDED",
-                          "c3": "ACCEPTED"}
+    assert states(md) == {"fb": "SUCCEEDED", "c1": "FAILED", "c2": "SUCCEEDED", "c3": "ACCEPTED"}
 
 
 def test_empty_fallback_fails(cell: Cell) -> None:
@@ -434,40 +509,63 @@ def _branch(cond: str, then: str | None, otherwise: str | None) -> str:
     return f'{{ name: "br" branch {{ {parts} }} }}'
 
 
-@pytest.mark.parametrize(("flag", "taken", "skipped"), [("true", "then", "else"),
-                                                         ("false", "else", "then")])
+@pytest.mark.parametrize(
+    ("flag", "taken", "skipped"), [("true", "then", "else"), ("false", "else", "then")]
+)
 def test_branch_runs_then_or_else(cell: Cell, flag: str, taken: str, skipped: str) -> None:
-    op, md = run(cell, root(seq(
-        data("flag", flag, name="set"),
-        _branch(cel("flag"), log("then", name="then", into="took"),
-                log("else", name="else", into="took")),
-        name="main")))
+    op, md = run(
+        cell,
+        root(
+            seq(
+                data("flag", flag, name="set"),
+                _branch(
+                    cel("flag"),
+                    log("then", name="then", into="took"),
+                    log("else", name="else", into="took"),
+                ),
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"main": "SUCCEEDED", "set": "SUCCEEDED", "br": "SUCCEEDED",
-                          taken: "SUCCEEDED", skipped: "ACCEPTED"}
+    assert states(md) == {
+        "main": "SUCCEEDED",
+        "set": "SUCCEEDED",
+        "br": "SUCCEEDED",
+        taken: "SUCCEEDED",
+        skipped: "ACCEPTED",
+    }
     assert condition(getattr(node(md, "br").branch, "if")) == ("FINISHED", flag == "true")
     assert blackboard(cell, op)["took"] == taken
 
 
 def test_branch_result_is_the_child_result(cell: Cell) -> None:
-    op, md = run(cell, root(_branch(cel("true"), fail("then failed", name="then"),
-                                    noop("else"))))
+    op, md = run(cell, root(_branch(cel("true"), fail("then failed", name="then"), noop("else"))))
     assert op_state(op) == "FAILED"
     assert states(md) == {"br": "FAILED", "then": "FAILED", "else": "ACCEPTED"}
     assert op.error.message == "then failed"
 
 
-@pytest.mark.parametrize(("flag", "then", "otherwise", "present"), [
-    ("true", None, "else", "else"),   # holds, no `then`
-    ("false", "then", None, "then"),  # does not hold, no `else`
-])
+@pytest.mark.parametrize(
+    ("flag", "then", "otherwise", "present"),
+    [
+        ("true", None, "else", "else"),  # holds, no `then`
+        ("false", "then", None, "then"),  # does not hold, no `else`
+    ],
+)
 def test_branch_missing_child_counts_as_success(
     cell: Cell, flag: str, then: str | None, otherwise: str | None, present: str
 ) -> None:
-    op, md = run(cell, root(_branch(
-        cel(flag),
-        fail("must not run", name=then) if then else None,
-        fail("must not run", name=otherwise) if otherwise else None)))
+    op, md = run(
+        cell,
+        root(
+            _branch(
+                cel(flag),
+                fail("must not run", name=then) if then else None,
+                fail("must not run", name=otherwise) if otherwise else None,
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"br": "SUCCEEDED", present: "ACCEPTED"}
 
@@ -489,20 +587,39 @@ def _retry(child: str, *, max_tries: int = 0, recovery: str = "", counter: str =
 def test_retry_succeeds_after_failures_with_recovery(cell: Cell) -> None:
     attempt = seq(
         data("seen", "seen + [n]", name="record"),
-        _branch(cel("n < 2"), fail("not yet", name="not_yet"),
-                log("made it", name="made_it", into="result")),
-        name="attempt")
-    op, md = run(cell, root(seq(
-        data("seen", "[]", name="init_seen"),
-        data("recoveries", "0", name="init_recoveries"),
-        _retry(attempt, max_tries=5, recovery=data("recoveries", "recoveries + 1",
-                                                   name="recover")),
-        name="main")))
+        _branch(
+            cel("n < 2"),
+            fail("not yet", name="not_yet"),
+            log("made it", name="made_it", into="result"),
+        ),
+        name="attempt",
+    )
+    op, md = run(
+        cell,
+        root(
+            seq(
+                data("seen", "[]", name="init_seen"),
+                data("recoveries", "0", name="init_recoveries"),
+                _retry(
+                    attempt,
+                    max_tries=5,
+                    recovery=data("recoveries", "recoveries + 1", name="recover"),
+                ),
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {
-        "main": "SUCCEEDED", "init_seen": "SUCCEEDED", "init_recoveries": "SUCCEEDED",
-        "retry": "SUCCEEDED", "attempt": "SUCCEEDED", "record": "SUCCEEDED", "br": "SUCCEEDED",
-        "not_yet": "ACCEPTED", "made_it": "SUCCEEDED",
+        "main": "SUCCEEDED",
+        "init_seen": "SUCCEEDED",
+        "init_recoveries": "SUCCEEDED",
+        "retry": "SUCCEEDED",
+        "attempt": "SUCCEEDED",
+        "record": "SUCCEEDED",
+        "br": "SUCCEEDED",
+        "not_yet": "ACCEPTED",
+        "made_it": "SUCCEEDED",
         "recover": "ACCEPTED",  # ran after tries 1 and 2, then reset with the child
     }
     assert node(md, "retry").retry.num_tries == 3
@@ -514,18 +631,33 @@ def test_retry_succeeds_after_failures_with_recovery(cell: Cell) -> None:
 
 
 def test_retry_fails_when_max_tries_is_reached(cell: Cell) -> None:
-    attempt = seq(data("seen", "seen + [n]", name="record"), fail("always", name="always"),
-                  name="attempt")
-    op, md = run(cell, root(seq(
-        data("seen", "[]", name="init_seen"),
-        data("recoveries", "0", name="init_recoveries"),
-        _retry(attempt, max_tries=3, recovery=data("recoveries", "recoveries + 1",
-                                                   name="recover")),
-        name="main")))
+    attempt = seq(
+        data("seen", "seen + [n]", name="record"), fail("always", name="always"), name="attempt"
+    )
+    op, md = run(
+        cell,
+        root(
+            seq(
+                data("seen", "[]", name="init_seen"),
+                data("recoveries", "0", name="init_recoveries"),
+                _retry(
+                    attempt,
+                    max_tries=3,
+                    recovery=data("recoveries", "recoveries + 1", name="recover"),
+                ),
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "FAILED"
     assert states(md) == {
-        "main": "FAILED", "init_seen": "SUCCEEDED", "init_recoveries": "SUCCEEDED",
-        "retry": "FAILED", "attempt": "FAILED", "record": "SUCCEEDED", "always": "FAILED",
+        "main": "FAILED",
+        "init_seen": "SUCCEEDED",
+        "init_recoveries": "SUCCEEDED",
+        "retry": "FAILED",
+        "attempt": "FAILED",
+        "record": "SUCCEEDED",
+        "always": "FAILED",
         "recover": "ACCEPTED",  # not run after the last try
     }
     assert reason(md, "retry") == "FAILED_EXECUTION"
@@ -537,22 +669,39 @@ def test_retry_fails_when_max_tries_is_reached(cell: Cell) -> None:
 
 
 def test_retry_without_recovery_reruns_the_child(cell: Cell) -> None:
-    attempt = seq(data("seen", "seen + [n]", name="record"),
-                  _branch(cel("n == 0"), fail("first fails", name="first_fails"), None),
-                  name="attempt")
-    op, md = run(cell, root(seq(data("seen", "[]", name="init"),
-                                _retry(attempt, max_tries=2), name="main")))
+    attempt = seq(
+        data("seen", "seen + [n]", name="record"),
+        _branch(cel("n == 0"), fail("first fails", name="first_fails"), None),
+        name="attempt",
+    )
+    op, md = run(
+        cell, root(seq(data("seen", "[]", name="init"), _retry(attempt, max_tries=2), name="main"))
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"main": "SUCCEEDED", "init": "SUCCEEDED", "retry": "SUCCEEDED",
-                          "attempt": "SUCCEEDED", "record": "SUCCEEDED", "br": "SUCCEEDED",
-                          "first_fails": "ACCEPTED"}
+    assert states(md) == {
+        "main": "SUCCEEDED",
+        "init": "SUCCEEDED",
+        "retry": "SUCCEEDED",
+        "attempt": "SUCCEEDED",
+        "record": "SUCCEEDED",
+        "br": "SUCCEEDED",
+        "first_fails": "ACCEPTED",
+    }
     assert node(md, "retry").retry.num_tries == 2
     assert blackboard(cell, op)["seen"] == [0, 1]
 
 
 def test_retry_fails_when_recovery_fails(cell: Cell) -> None:
-    op, md = run(cell, root(_retry(fail("child failed", name="child"), max_tries=5,
-                                   recovery=fail("recovery failed", name="recover"))))
+    op, md = run(
+        cell,
+        root(
+            _retry(
+                fail("child failed", name="child"),
+                max_tries=5,
+                recovery=fail("recovery failed", name="recover"),
+            )
+        ),
+    )
     assert op_state(op) == "FAILED"
     assert states(md) == {"retry": "FAILED", "child": "FAILED", "recover": "FAILED"}
     assert node(md, "retry").retry.num_tries == 1
@@ -573,13 +722,23 @@ def _loop(body: str, *, max_times: int = 0, counter: str = "i", extra: str = "")
 
 
 def test_loop_runs_max_times(cell: Cell) -> None:
-    op, md = run(cell, root(seq(
-        data("seen", "[]", name="init"),
-        _loop(data("seen", "seen + [i]", name="body"), max_times=3),
-        name="main")))
+    op, md = run(
+        cell,
+        root(
+            seq(
+                data("seen", "[]", name="init"),
+                _loop(data("seen", "seen + [i]", name="body"), max_times=3),
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"main": "SUCCEEDED", "init": "SUCCEEDED", "loop": "SUCCEEDED",
-                          "body": "SUCCEEDED"}
+    assert states(md) == {
+        "main": "SUCCEEDED",
+        "init": "SUCCEEDED",
+        "loop": "SUCCEEDED",
+        "body": "SUCCEEDED",
+    }
     assert node(md, "loop").loop.num_times == 3
     values = blackboard(cell, op)
     assert values["seen"] == [0, 1, 2]
@@ -587,21 +746,33 @@ def test_loop_runs_max_times(cell: Cell) -> None:
 
 
 def test_loop_while_condition_over_the_counter(cell: Cell) -> None:
-    op, md = run(cell, root(seq(
-        data("seen", "[]", name="init"),
-        _loop(data("seen", "seen + [i]", name="body"), extra=f"while {{ {cel('i < 2')} }}"),
-        name="main")))
+    op, md = run(
+        cell,
+        root(
+            seq(
+                data("seen", "[]", name="init"),
+                _loop(data("seen", "seen + [i]", name="body"), extra=f"while {{ {cel('i < 2')} }}"),
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"main": "SUCCEEDED", "init": "SUCCEEDED", "loop": "SUCCEEDED",
-                          "body": "ACCEPTED"}  # reset before the check that ended the loop
+    assert states(md) == {
+        "main": "SUCCEEDED",
+        "init": "SUCCEEDED",
+        "loop": "SUCCEEDED",
+        "body": "ACCEPTED",
+    }  # reset before the check that ended the loop
     assert node(md, "loop").loop.num_times == 2
     assert condition(getattr(node(md, "loop").loop, "while")) == ("FINISHED", False)
     assert blackboard(cell, op)["seen"] == [0, 1]
 
 
 def test_loop_while_unsatisfied_at_once_runs_zero_iterations(cell: Cell) -> None:
-    op, md = run(cell, root(_loop(log("never", name="body", into="ran"),
-                                  extra=f"while {{ {cel('false')} }}")))
+    op, md = run(
+        cell,
+        root(_loop(log("never", name="body", into="ran"), extra=f"while {{ {cel('false')} }}")),
+    )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"loop": "SUCCEEDED", "body": "ACCEPTED"}
     assert node(md, "loop").loop.num_times == 0
@@ -610,14 +781,22 @@ def test_loop_while_unsatisfied_at_once_runs_zero_iterations(cell: Cell) -> None
 
 def test_loop_fails_when_do_fails(cell: Cell) -> None:
     # No while and no max_times: the loop repeats until its body fails.
-    body = seq(data("seen", "seen + [i]", name="record"),
-               _branch(cel("i == 2"), fail("third iteration failed", name="boom"), None),
-               name="body")
+    body = seq(
+        data("seen", "seen + [i]", name="record"),
+        _branch(cel("i == 2"), fail("third iteration failed", name="boom"), None),
+        name="body",
+    )
     op, md = run(cell, root(seq(data("seen", "[]", name="init"), _loop(body), name="main")))
     assert op_state(op) == "FAILED"
-    assert states(md) == {"main": "FAILED", "init": "SUCCEEDED", "loop": "FAILED",
-                          "body": "FAILED", "record": "SUCCEEDED", "br": "FAILED",
-                          "boom": "FAILED"}
+    assert states(md) == {
+        "main": "FAILED",
+        "init": "SUCCEEDED",
+        "loop": "FAILED",
+        "body": "FAILED",
+        "record": "SUCCEEDED",
+        "br": "FAILED",
+        "boom": "FAILED",
+    }
     assert reason(md, "loop") == "FAILED_EXECUTION"
     assert node(md, "loop").loop.num_times == 2
     assert blackboard(cell, op)["seen"] == [0, 1, 2]
@@ -627,16 +806,30 @@ def test_loop_fails_when_do_fails(cell: Cell) -> None:
 def test_loop_for_each_over_protos(cell: Cell) -> None:
     items = " ".join(
         f"items {{ [type.googleapis.com/intrinsic_proto.status.ExtendedStatus] "
-        f'{{ title: "{t}" }} }}' for t in ("a", "b", "c"))
+        f'{{ title: "{t}" }} }}'
+        for t in ("a", "b", "c")
+    )
     for_each = f'for_each {{ protos {{ {items} }} value_blackboard_key: "item" }}'
-    op, md = run(cell, root(seq(
-        data("seen", "[]", name="init"),
-        _loop(data("seen", "seen + [string(i) + ':' + item.title]", name="body"),
-              extra=for_each),
-        name="main")))
+    op, md = run(
+        cell,
+        root(
+            seq(
+                data("seen", "[]", name="init"),
+                _loop(
+                    data("seen", "seen + [string(i) + ':' + item.title]", name="body"),
+                    extra=for_each,
+                ),
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"main": "SUCCEEDED", "init": "SUCCEEDED", "loop": "SUCCEEDED",
-                          "body": "ACCEPTED"}
+    assert states(md) == {
+        "main": "SUCCEEDED",
+        "init": "SUCCEEDED",
+        "loop": "SUCCEEDED",
+        "body": "ACCEPTED",
+    }
     assert node(md, "loop").loop.num_times == 3
     values = blackboard(cell, op)
     assert values["seen"] == ["0:a", "1:b", "2:c"]
@@ -644,17 +837,30 @@ def test_loop_for_each_over_protos(cell: Cell) -> None:
 
 
 def test_loop_for_each_over_a_generator_expression(cell: Cell) -> None:
-    for_each = ('for_each { generator_cel_expression: "xs.map(x, x * 10)" '
-                'value_blackboard_key: "item" }')
-    op, _md = run(cell, root(seq(
-        data("xs", "[1, 2, 3]", name="init_xs"),
-        data("total", "0", name="init_total"),
-        _loop(data("total", "total + item", name="body"), counter="", extra=for_each),
-        name="main"), returns="total"))
+    for_each = (
+        'for_each { generator_cel_expression: "xs.map(x, x * 10)" value_blackboard_key: "item" }'
+    )
+    op, _md = run(
+        cell,
+        root(
+            seq(
+                data("xs", "[1, 2, 3]", name="init_xs"),
+                data("total", "0", name="init_total"),
+                _loop(data("total", "total + item", name="body"), counter="", extra=for_each),
+                name="main",
+            ),
+            returns="total",
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
     _, md = op, metadata_of(op)
-    assert states(md) == {"main": "SUCCEEDED", "init_xs": "SUCCEEDED",
-                          "init_total": "SUCCEEDED", "loop": "SUCCEEDED", "body": "ACCEPTED"}
+    assert states(md) == {
+        "main": "SUCCEEDED",
+        "init_xs": "SUCCEEDED",
+        "init_total": "SUCCEEDED",
+        "loop": "SUCCEEDED",
+        "body": "ACCEPTED",
+    }
     assert node(md, "loop").loop.num_times == 3
     assert result(op) == 60
 
@@ -671,11 +877,20 @@ def test_loop_for_each_generator_error_fails_the_loop(cell: Cell) -> None:
 
 
 def test_data_create_or_update_with_proto(cell: Cell) -> None:
-    proto = ('proto { [type.googleapis.com/intrinsic_proto.status.ExtendedStatus] '
-             '{ title: "hello" status_code { component: "app" code: 3 } } }')
-    op, md = run(cell, root(seq(
-        f'{{ name: "store" data {{ create_or_update {{ blackboard_key: "s" {proto} }} }} }}',
-        name="main"), returns="s.title + '/' + string(s.status_code.code)"))
+    proto = (
+        "proto { [type.googleapis.com/intrinsic_proto.status.ExtendedStatus] "
+        '{ title: "hello" status_code { component: "app" code: 3 } } }'
+    )
+    op, md = run(
+        cell,
+        root(
+            seq(
+                store("s", proto, name="store"),
+                name="main",
+            ),
+            returns="s.title + '/' + string(s.status_code.code)",
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"main": "SUCCEEDED", "store": "SUCCEEDED"}
     assert result(op) == "hello/3"
@@ -686,8 +901,10 @@ def test_data_create_or_update_with_proto(cell: Cell) -> None:
 
 def test_data_create_or_update_with_unknown_proto_type_fails(cell: Cell) -> None:
     proto = 'proto { type_url: "type.googleapis.com/no.such.Message" value: "" }'
-    op, md = run(cell, root(
-        f'{{ name: "store" data {{ create_or_update {{ blackboard_key: "s" {proto} }} }} }}'))
+    op, md = run(
+        cell,
+        root(store("s", proto, name="store")),
+    )
     assert op_state(op) == "FAILED"
     assert states(md) == {"store": "FAILED"}
     assert "no.such.Message" in error_status(op).title
@@ -695,24 +912,45 @@ def test_data_create_or_update_with_unknown_proto_type_fails(cell: Cell) -> None
 
 
 def test_data_create_or_update_with_cel_expression(cell: Cell) -> None:
-    op, md = run(cell, root(seq(data("x", "1 + 2", name="x"), data("x", "x * 2", name="again"),
-                                data("y", "'v' + string(x)", name="y"), name="main"),
-                            returns="y"))
+    op, md = run(
+        cell,
+        root(
+            seq(
+                data("x", "1 + 2", name="x"),
+                data("x", "x * 2", name="again"),
+                data("y", "'v' + string(x)", name="y"),
+                name="main",
+            ),
+            returns="y",
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"main": "SUCCEEDED", "x": "SUCCEEDED", "again": "SUCCEEDED",
-                          "y": "SUCCEEDED"}
+    assert states(md) == {
+        "main": "SUCCEEDED",
+        "x": "SUCCEEDED",
+        "again": "SUCCEEDED",
+        "y": "SUCCEEDED",
+    }
     assert blackboard(cell, op) == {"x": 6, "y": "v6"}
     assert blackboard_value(cell, op, "x").TypeName() == "google.protobuf.Int64Value"
     assert result(op) == "v6"
 
 
 def test_data_create_or_update_with_protos(cell: Cell) -> None:
-    items = ("items { [type.googleapis.com/google.protobuf.Int64Value] { value: 1 } } "
-             + string_item("two"))
-    op, md = run(cell, root(seq(
-        f'{{ name: "store" data {{ create_or_update {{ blackboard_key: "list" '
-        f"protos {{ {items} }} }} }} }}",
-        name="main"), returns="list[1] + '/' + string(list[0] + 1)"))
+    items = (
+        "items { [type.googleapis.com/google.protobuf.Int64Value] { value: 1 } } "
+        + string_item("two")
+    )
+    op, md = run(
+        cell,
+        root(
+            seq(
+                store("list", f"protos {{ {items} }}", name="store"),
+                name="main",
+            ),
+            returns="list[1] + '/' + string(list[0] + 1)",
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"main": "SUCCEEDED", "store": "SUCCEEDED"}
     assert blackboard_value(cell, op, "list").TypeName() == "intrinsic_proto.executive.AnyList"
@@ -721,13 +959,24 @@ def test_data_create_or_update_with_protos(cell: Cell) -> None:
 
 
 def test_data_remove_deletes_the_key(cell: Cell) -> None:
-    op, md = run(cell, root(seq(
-        data("x", "1", name="set_x"), data("y", "2", name="set_y"),
-        '{ name: "rm" data { remove { blackboard_key: "x" } } }',
-        name="main")))
+    op, md = run(
+        cell,
+        root(
+            seq(
+                data("x", "1", name="set_x"),
+                data("y", "2", name="set_y"),
+                '{ name: "rm" data { remove { blackboard_key: "x" } } }',
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"main": "SUCCEEDED", "set_x": "SUCCEEDED", "set_y": "SUCCEEDED",
-                          "rm": "SUCCEEDED"}
+    assert states(md) == {
+        "main": "SUCCEEDED",
+        "set_x": "SUCCEEDED",
+        "set_y": "SUCCEEDED",
+        "rm": "SUCCEEDED",
+    }
     assert blackboard(cell, op) == {"y": 2}
     with pytest.raises(grpc.RpcError) as caught:
         blackboard_value(cell, op, "x")
@@ -742,8 +991,7 @@ def test_data_remove_of_a_missing_key_succeeds(cell: Cell) -> None:
 
 
 def test_data_cel_evaluation_error_fails_the_node(cell: Cell) -> None:
-    op, md = run(cell, root(seq(data("y", "nope + 1", name="compute"), noop("after"),
-                                name="main")))
+    op, md = run(cell, root(seq(data("y", "nope + 1", name="compute"), noop("after"), name="main")))
     assert op_state(op) == "FAILED"
     assert states(md) == {"main": "FAILED", "compute": "FAILED", "after": "ACCEPTED"}
     assert reason(md, "compute") == "FAILED_EXECUTION"
@@ -760,13 +1008,21 @@ def test_data_cel_evaluation_error_fails_the_node(cell: Cell) -> None:
 
 
 def test_fail_node_fails_with_its_extended_status(cell: Cell) -> None:
-    fail_node = decorate('{ name: "stop" fail {} }', (
-        "on_failure { emit_extended_status { extended_status { title: \"custom failure\" "
-        "status_code { component: \"my.app\" code: 42 } } } }"))
+    fail_node = decorate(
+        '{ name: "stop" fail {} }',
+        (
+            'on_failure { emit_extended_status { extended_status { title: "custom failure" '
+            'status_code { component: "my.app" code: 42 } } } }'
+        ),
+    )
     op, md = run(cell, root(seq(noop("before"), fail_node, noop("after"), name="main")))
     assert op_state(op) == "FAILED"
-    assert states(md) == {"main": "FAILED", "before": "SUCCEEDED", "stop": "FAILED",
-                          "after": "ACCEPTED"}
+    assert states(md) == {
+        "main": "FAILED",
+        "before": "SUCCEEDED",
+        "stop": "FAILED",
+        "after": "ACCEPTED",
+    }
     assert reason(md, "stop") == "FAILED_EXECUTION"
     assert op.error.message == "custom failure"
     status = error_status(op)
@@ -790,14 +1046,29 @@ def test_fail_node_without_status_still_fails(cell: Cell) -> None:
 
 
 def test_sub_tree_runs_its_tree_with_its_own_ids(cell: Cell) -> None:
-    inner = ('tree { tree_id: "inner" root { name: "inner_root" sequence { '
-             f'children {log("from inner", name="inner_log", into="x")} }} }} }}')
-    op, md = run(cell, root(seq(
-        f'{{ name: "call" sub_tree {{ {inner} }} }}', data("y", "x + '!'", name="after"),
-        name="main"), returns="y"))
+    inner = (
+        'tree { tree_id: "inner" root { name: "inner_root" sequence { '
+        f"children {log('from inner', name='inner_log', into='x')} }} }} }}"
+    )
+    op, md = run(
+        cell,
+        root(
+            seq(
+                f'{{ name: "call" sub_tree {{ {inner} }} }}',
+                data("y", "x + '!'", name="after"),
+                name="main",
+            ),
+            returns="y",
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"main": "SUCCEEDED", "call": "SUCCEEDED", "inner_root": "SUCCEEDED",
-                          "inner_log": "SUCCEEDED", "after": "SUCCEEDED"}
+    assert states(md) == {
+        "main": "SUCCEEDED",
+        "call": "SUCCEEDED",
+        "inner_root": "SUCCEEDED",
+        "inner_log": "SUCCEEDED",
+        "after": "SUCCEEDED",
+    }
     sub = node(md, "call").sub_tree.tree
     assert sub.tree_id == "inner" != md.behavior_tree.tree_id
     assert BehaviorTree.State.Name(sub.state) == "SUCCEEDED"
@@ -808,14 +1079,27 @@ def test_sub_tree_runs_its_tree_with_its_own_ids(cell: Cell) -> None:
 
 
 def test_sub_tree_fails_when_its_tree_fails(cell: Cell) -> None:
-    stop = decorate('{ name: "inner_fail" fail {} }',
-                    'on_failure { emit_extended_status { extended_status { title: "inner" } } }')
-    op, md = run(cell, root(seq(
-        f'{{ name: "call" sub_tree {{ tree {{ root {stop} }} }} }}', noop("after"),
-        name="main")))
+    stop = decorate(
+        '{ name: "inner_fail" fail {} }',
+        'on_failure { emit_extended_status { extended_status { title: "inner" } } }',
+    )
+    op, md = run(
+        cell,
+        root(
+            seq(
+                f'{{ name: "call" sub_tree {{ tree {{ root {stop} }} }} }}',
+                noop("after"),
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "FAILED"
-    assert states(md) == {"main": "FAILED", "call": "FAILED", "inner_fail": "FAILED",
-                          "after": "ACCEPTED"}
+    assert states(md) == {
+        "main": "FAILED",
+        "call": "FAILED",
+        "inner_fail": "FAILED",
+        "after": "ACCEPTED",
+    }
     sub = node(md, "call").sub_tree.tree
     assert sub.tree_id and sub.tree_id != md.behavior_tree.tree_id  # assigned on load
     assert BehaviorTree.State.Name(sub.state) == "FAILED"
@@ -837,24 +1121,45 @@ def test_debug_without_suspend_succeeds(cell: Cell) -> None:
 @pytest.mark.parametrize("fail_on_resume", [False, True])
 def test_debug_suspend_suspends_until_resumed(cell: Cell, fail_on_resume: bool) -> None:
     suspend = "suspend { fail_on_resume: true }" if fail_on_resume else "suspend {}"
-    op, md = run(cell, root(seq(noop("before"), f'{{ name: "dbg" debug {{ {suspend} }} }}',
-                                log("after", name="after", into="after"), name="main")))
+    op, md = run(
+        cell,
+        root(
+            seq(
+                noop("before"),
+                f'{{ name: "dbg" debug {{ {suspend} }} }}',
+                log("after", name="after", into="after"),
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "SUSPENDED"
     assert not op.done
-    assert states(md) == {"main": "SUSPENDED", "before": "SUCCEEDED", "dbg": "SUSPENDED",
-                          "after": "ACCEPTED"}
+    assert states(md) == {
+        "main": "SUSPENDED",
+        "before": "SUCCEEDED",
+        "dbg": "SUSPENDED",
+        "after": "ACCEPTED",
+    }
 
     op, md = resume_until_done(cell.client, op.name)
     if fail_on_resume:
         assert op_state(op) == "FAILED"
-        assert states(md) == {"main": "FAILED", "before": "SUCCEEDED", "dbg": "FAILED",
-                              "after": "ACCEPTED"}
+        assert states(md) == {
+            "main": "FAILED",
+            "before": "SUCCEEDED",
+            "dbg": "FAILED",
+            "after": "ACCEPTED",
+        }
         assert "resume" in error_status(op).title
         assert error_status(op).related_to.behavior_tree_node.node_id == node(md, "dbg").id
     else:
         assert op_state(op) == "SUCCEEDED"
-        assert states(md) == {"main": "SUCCEEDED", "before": "SUCCEEDED", "dbg": "SUCCEEDED",
-                              "after": "SUCCEEDED"}
+        assert states(md) == {
+            "main": "SUCCEEDED",
+            "before": "SUCCEEDED",
+            "dbg": "SUCCEEDED",
+            "after": "SUCCEEDED",
+        }
         assert blackboard(cell, op) == {"after": "after"}
 
 
@@ -862,11 +1167,24 @@ def test_debug_suspend_suspends_until_resumed(cell: Cell, fail_on_resume: bool) 
 
 
 def test_task_success_stores_the_return_value(cell: Cell) -> None:
-    op, md = run(cell, root(seq(log("hello", name="greet", into="greeting"),
-                                log("unstored", name="quiet"), noop("noop"), name="main")))
+    op, md = run(
+        cell,
+        root(
+            seq(
+                log("hello", name="greet", into="greeting"),
+                log("unstored", name="quiet"),
+                noop("noop"),
+                name="main",
+            )
+        ),
+    )
     assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {"main": "SUCCEEDED", "greet": "SUCCEEDED", "quiet": "SUCCEEDED",
-                          "noop": "SUCCEEDED"}
+    assert states(md) == {
+        "main": "SUCCEEDED",
+        "greet": "SUCCEEDED",
+        "quiet": "SUCCEEDED",
+        "noop": "SUCCEEDED",
+    }
     assert [task_state(md, n) for n in ("greet", "quiet", "noop")] == ["SUCCEEDED"] * 3
     value = blackboard_value(cell, op, "greeting")
     assert value.TypeName() == "google.protobuf.StringValue"
@@ -874,11 +1192,17 @@ def test_task_success_stores_the_return_value(cell: Cell) -> None:
 
 
 def test_task_failure_reports_the_skill_status(cell: Cell) -> None:
-    op, md = run(cell, root(seq(noop("before"), fail("gripper jammed", name="pick"),
-                                noop("after"), name="main")))
+    op, md = run(
+        cell,
+        root(seq(noop("before"), fail("gripper jammed", name="pick"), noop("after"), name="main")),
+    )
     assert op_state(op) == "FAILED"
-    assert states(md) == {"main": "FAILED", "before": "SUCCEEDED", "pick": "FAILED",
-                          "after": "ACCEPTED"}
+    assert states(md) == {
+        "main": "FAILED",
+        "before": "SUCCEEDED",
+        "pick": "FAILED",
+        "after": "ACCEPTED",
+    }
     assert reason(md, "pick") == "FAILED_EXECUTION"
     assert task_state(md, "pick") == "FAILED"
     assert op.error.code == code_pb2.UNKNOWN
@@ -891,10 +1215,15 @@ def test_task_failure_reports_the_skill_status(cell: Cell) -> None:
 
 
 def test_task_parameter_assignments_change_the_effective_parameters(cell: Cell) -> None:
-    greet = task("executive.log", name="greet", params=(
-        '[type.googleapis.com/google.protobuf.StringValue] { value: "static" }'), extra=(
-        "assignments { parameter_path: \"value\" cel_expression: \"'hello ' + who\" } "
-        'return_value_name: "out"'))
+    greet = task(
+        "executive.log",
+        name="greet",
+        params=('[type.googleapis.com/google.protobuf.StringValue] { value: "static" }'),
+        extra=(
+            'assignments { parameter_path: "value" cel_expression: "\'hello \' + who" } '
+            'return_value_name: "out"'
+        ),
+    )
     op, md = run(cell, root(seq(data("who", "'world'", name="set"), greet, name="main")))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"main": "SUCCEEDED", "set": "SUCCEEDED", "greet": "SUCCEEDED"}
@@ -906,10 +1235,15 @@ def test_task_parameter_assignments_change_the_effective_parameters(cell: Cell) 
 
 
 def test_task_parameter_assignment_error_fails_the_node(cell: Cell) -> None:
-    greet = task("executive.log", name="greet", params=(
-        '[type.googleapis.com/google.protobuf.StringValue] { value: "static" }'), extra=(
-        "assignments { parameter_path: \"value\" cel_expression: \"nobody + 1\" } "
-        'return_value_name: "out"'))
+    greet = task(
+        "executive.log",
+        name="greet",
+        params=('[type.googleapis.com/google.protobuf.StringValue] { value: "static" }'),
+        extra=(
+            'assignments { parameter_path: "value" cel_expression: "nobody + 1" } '
+            'return_value_name: "out"'
+        ),
+    )
     op, md = run(cell, root(greet))
     assert op_state(op) == "FAILED"
     assert states(md) == {"greet": "FAILED"}
@@ -921,9 +1255,12 @@ def test_task_parameter_assignment_error_fails_the_node(cell: Cell) -> None:
 
 
 def test_task_execute_timeout_fails_a_long_skill(cell: Cell) -> None:
-    slow = task("executive.wait", name="slow",
-                params="[type.googleapis.com/google.protobuf.Duration] { seconds: 1 }",
-                extra="skill_execution_options { execute_timeout { nanos: 50000000 } }")
+    slow = task(
+        "executive.wait",
+        name="slow",
+        params="[type.googleapis.com/google.protobuf.Duration] { seconds: 1 }",
+        extra="skill_execution_options { execute_timeout { nanos: 50000000 } }",
+    )
     op, md = run(cell, root(seq(slow, noop("after"), name="main")))
     assert op_state(op) == "FAILED"
     assert states(md) == {"main": "FAILED", "slow": "FAILED", "after": "ACCEPTED"}
@@ -936,13 +1273,18 @@ def test_task_execute_timeout_fails_a_long_skill(cell: Cell) -> None:
 
 
 def test_decorator_condition_unsatisfied_fails_without_running(cell: Cell) -> None:
-    guarded = decorate(seq(log("ran", name="inner", into="ran"), name="guarded"),
-                       f"condition {{ {cel('x > 5')} }}")
-    op, md = run(cell, root(seq(data("x", "1", name="set"), guarded, noop("after"),
-                                name="main")))
+    guarded = decorate(
+        seq(log("ran", name="inner", into="ran"), name="guarded"), f"condition {{ {cel('x > 5')} }}"
+    )
+    op, md = run(cell, root(seq(data("x", "1", name="set"), guarded, noop("after"), name="main")))
     assert op_state(op) == "FAILED"
-    assert states(md) == {"main": "FAILED", "set": "SUCCEEDED", "guarded": "FAILED",
-                          "inner": "ACCEPTED", "after": "ACCEPTED"}
+    assert states(md) == {
+        "main": "FAILED",
+        "set": "SUCCEEDED",
+        "guarded": "FAILED",
+        "inner": "ACCEPTED",
+        "after": "ACCEPTED",
+    }
     assert reason(md, "guarded") == "FAILED_CONDITION"
     assert reason(md, "main") == "FAILED_EXECUTION"
     assert condition(node(md, "guarded").decorators.condition) == ("FINISHED", False)
@@ -962,9 +1304,13 @@ def test_decorator_condition_satisfied_runs_the_node(cell: Cell) -> None:
 
 
 def test_on_failure_writes_the_given_extended_status_with_context(cell: Cell) -> None:
-    pick = decorate(fail("gripper jammed", name="pick"), (
-        'on_failure { emit_extended_status { to_blackboard_key: "why" extended_status { '
-        'title: "pick failed" status_code { component: "app" code: 7 } } } }'))
+    pick = decorate(
+        fail("gripper jammed", name="pick"),
+        (
+            'on_failure { emit_extended_status { to_blackboard_key: "why" extended_status { '
+            'title: "pick failed" status_code { component: "app" code: 7 } } } }'
+        ),
+    )
     ok = decorate(noop("ok"), 'on_failure { emit_extended_status { to_blackboard_key: "ok_why" } }')
     op, md = run(cell, root(_fallback((None, pick), (None, ok))))
     assert op_state(op) == "SUCCEEDED"
@@ -978,8 +1324,10 @@ def test_on_failure_writes_the_given_extended_status_with_context(cell: Cell) ->
 
 
 def test_on_failure_without_extended_status_writes_the_propagated_status(cell: Cell) -> None:
-    pick = decorate(seq(noop("before"), fail("gripper jammed", name="skill"), name="pick"),
-                    'on_failure { emit_extended_status { to_blackboard_key: "why" } }')
+    pick = decorate(
+        seq(noop("before"), fail("gripper jammed", name="skill"), name="pick"),
+        'on_failure { emit_extended_status { to_blackboard_key: "why" } }',
+    )
     op, md = run(cell, root(pick))
     assert op_state(op) == "FAILED"
     assert states(md) == {"pick": "FAILED", "before": "SUCCEEDED", "skill": "FAILED"}

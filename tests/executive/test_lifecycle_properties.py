@@ -13,6 +13,7 @@ Three layers, all checked against the same table (`executive.lifecycle`):
 from __future__ import annotations
 
 import asyncio
+import os
 import re
 import shutil
 import tempfile
@@ -34,9 +35,15 @@ from executive_pb.intrinsic.status import extended_status_pb2
 from google.longrunning import operations_pb2
 from google.protobuf import text_format, timestamp_pb2
 from google.protobuf.message import Message
-from hypothesis import HealthCheck, given, note, settings
+from hypothesis import HealthCheck, event, given, note, settings
 from hypothesis import strategies as st
-from hypothesis.stateful import RuleBasedStateMachine, invariant, precondition, rule
+from hypothesis.stateful import (
+    RuleBasedStateMachine,
+    initialize,
+    invariant,
+    precondition,
+    rule,
+)
 
 from bt.load import load_tree
 from eventstore import StoredEvent, open_sqlite
@@ -198,9 +205,11 @@ def check_operation(op: operations_pb2.Operation) -> None:
 DEBUG_SUSPEND = "{ debug { suspend { } } }"
 DEBUG_SUSPEND_FAIL = "{ debug { suspend { fail_on_resume: true } } }"
 
+waits = st.integers(1, 20).map(lambda centis: wait(centis / 100))
 leaves = st.one_of(
     st.just(NOOP),
-    st.integers(1, 20).map(lambda centis: wait(centis / 100)),
+    waits,
+    waits,  # twice: runs that last long enough to be suspended or cancelled
     st.sampled_from(["boom", "bad luck"]).map(fail),
     st.sampled_from(["hello", "world"]).map(log),
     st.sampled_from([DEBUG_SUSPEND, DEBUG_SUSPEND_FAIL]),
@@ -357,6 +366,18 @@ class LifecycleMachine(RuleBasedStateMachine):
         )
         return state_of(op)
 
+    def _calls(self) -> dict[str, Callable[[str], object]]:
+        client = self._cell.client
+        return {
+            "StartOperation": client.start,
+            "SuspendOperation": client.suspend,
+            "ResumeOperation": client.resume,
+            "CancelOperation": client.cancel,
+            "ResetOperation": client.reset,
+            "DeleteOperation": client.delete,
+            "GetOperation": client.get,
+        }
+
     def _executive_records(self) -> list[StoredEvent]:
         return self._log.stream(EXECUTIVE_STREAM)
 
@@ -380,6 +401,8 @@ class LifecycleMachine(RuleBasedStateMachine):
             f"{command}: before {S.Name(before)}, after {after and S.Name(after)}, "
             f"error {error and (rpc_code(error), rpc_details(error))}"
         )
+
+        event(f"{command} in {S.Name(before)}: {'rejected' if error else 'accepted'}")
 
         # The command is recorded (acknowledged only once durable), accepted or not, and the
         # log says which state it was decided in.
@@ -441,6 +464,10 @@ class LifecycleMachine(RuleBasedStateMachine):
 
     # -- rules ----------------------------------------------------------------------------------
 
+    @initialize(text=trees)
+    def first_operation(self, text: str) -> None:
+        self.create(text)
+
     @rule(text=trees)
     def create(self, text: str) -> None:
         logged = len(self._executive_records())
@@ -463,6 +490,13 @@ class LifecycleMachine(RuleBasedStateMachine):
     @rule()
     def start(self) -> None:
         self._command("StartOperation", self._cell.client.start)
+
+    @precondition(lambda self: self.name is not None)
+    @rule(then=st.sampled_from(COMMANDS))
+    def start_then(self, then: str) -> None:
+        """Start, and give a second command at once: it meets the run in progress."""
+        self._command("StartOperation", self._cell.client.start)
+        self._command(then, self._calls()[then])
 
     @precondition(lambda self: self.name is not None)
     @rule()
@@ -499,16 +533,7 @@ class LifecycleMachine(RuleBasedStateMachine):
     @rule(command=st.sampled_from([*COMMANDS, "GetOperation"]), deleted=st.booleans())
     def unknown_name(self, command: str, deleted: bool) -> None:
         name = self.gone[-1] if deleted and self.gone else f"no-such-{uuid.uuid4()}"
-        client = self._cell.client
-        call: dict[str, Callable[[str], object]] = {
-            "StartOperation": client.start,
-            "SuspendOperation": client.suspend,
-            "ResumeOperation": client.resume,
-            "CancelOperation": client.cancel,
-            "ResetOperation": client.reset,
-            "DeleteOperation": client.delete,
-            "GetOperation": client.get,
-        }
+        call = self._calls()
         logged = len(self._executive_records())
         try:
             call[command](name)
@@ -545,6 +570,30 @@ class LifecycleMachine(RuleBasedStateMachine):
             assert serialised(md) == before[0], f"after restart:\n{text_format.MessageToString(md)}"
             assert serialised(self._get(self.name)) == before[1]
 
+    @precondition(lambda self: self.name is not None)
+    @rule()
+    def restart_mid_run(self) -> None:
+        """Restart without waiting: start-up settles an operation found mid-run (interrupted ones
+        SUSPENDED, canceling ones CANCELED), so the new server shows it at rest."""
+        assert self.name is not None
+        before = self._state(self.name)
+        assert before is not None
+        self._cell.restart()
+        after = self._state(self.name)
+        note(f"restart mid-run: {S.Name(before)} -> {after and S.Name(after)}")
+        event(f"restart mid-run in {S.Name(before)} -> {after and S.Name(after)}")
+        assert after in lifecycle.WAITING, (
+            f"after restart the operation is {after and S.Name(after)} (was {S.Name(before)})"
+        )
+        if before in lifecycle.WAITING:
+            assert after == before
+        else:
+            settled = {s for s in closure(before) if s in lifecycle.WAITING}
+            if before != S.CANCELING:
+                settled.add(S.SUSPENDED)
+            assert after in settled, f"{S.Name(before)} settled as {S.Name(after)}"
+        assert_rebuild_equals_live(self._cell, self._log, self.name)
+
     # -- invariants -----------------------------------------------------------------------------
 
     @invariant()
@@ -569,9 +618,10 @@ class LifecycleMachine(RuleBasedStateMachine):
 
 
 TestLifecycle = pytest.mark.timeout(300)(LifecycleMachine.TestCase)
+# Modest for CI; LIFECYCLE_EXAMPLES=300 LIFECYCLE_STEPS=25 for a deeper hunt.
 TestLifecycle.settings = settings(
-    max_examples=15,
-    stateful_step_count=12,
+    max_examples=int(os.environ.get("LIFECYCLE_EXAMPLES", "15")),
+    stateful_step_count=int(os.environ.get("LIFECYCLE_STEPS", "12")),
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow],
 )
@@ -743,8 +793,8 @@ def test_decider_follows_the_lifecycle_table(steps: list[tuple[str, object]]) ->
                 assert lifecycle.is_legal(state_before, arg)
             else:
                 assert state_before in lifecycle.ALLOWED[command], (command, state_before)
-            for event in events:
-                evolve(s, event)
+            for e in events:
+                evolve(s, e)
             log_.extend(events)
             s.version = len(log_)
             if command == "DeleteOperation":

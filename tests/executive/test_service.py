@@ -231,26 +231,18 @@ def test_process_id_and_missing_runnable_are_refused_clearly(cell: Cell) -> None
 @pytest.mark.parametrize(
     "options, message",
     [
-        ({"execution_mode": 2}, "STEP_WISE"),
-        ({"start_tree_id": "t", "start_node_id": 1}, "start_tree_id"),
+        ({"start_tree_id": "t"}, "must be given together"),
+        ({"start_tree_id": "nope", "start_node_id": 1}, "is not a tree of operation"),
         ({"resources": {"arm": "robot_1"}}, "resources"),
     ],
 )
-def test_start_options_of_later_issues_are_invalid_argument(cell: Cell, options, message) -> None:
+def test_invalid_start_options_are_invalid_argument(cell: Cell, options, message) -> None:
     op = cell.client.create(tree(seq(NOOP)))
     with pytest.raises(grpc.RpcError) as err:
         cell.client.start(op.name, **options)
     assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
     assert message in err.value.details()
     assert state_of(cell.client.get(op.name)) == S.ACCEPTED  # nothing changed
-
-
-def test_operator_controls_answer_unimplemented_until_they_land(cell: Cell) -> None:
-    op = cell.client.create(tree(seq(NOOP)))
-    with pytest.raises(grpc.RpcError) as err:
-        cell.client.stub.ListBreakpoints(pb.ListBreakpointsRequest(name=op.name))
-    assert err.value.code() == grpc.StatusCode.UNIMPLEMENTED
-    assert "operator controls" in err.value.details()
 
 
 def test_wait_operation_returns_when_done_and_honours_its_timeout(cell: Cell) -> None:

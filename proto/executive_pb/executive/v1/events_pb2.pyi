@@ -108,12 +108,18 @@ class OperationStateChanged(_message.Message):
     def __init__(self, from_state: _Optional[_Union[_run_metadata_pb2.RunMetadata.State, str]] = ..., to_state: _Optional[_Union[_run_metadata_pb2.RunMetadata.State, str]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., reason: _Optional[str] = ..., error: _Optional[_Union[_extended_status_pb2.ExtendedStatus, _Mapping]] = ..., result: _Optional[_Union[_any_pb2.Any, _Mapping]] = ..., error_code: _Optional[int] = ...) -> None: ...
 
 class OperationResumed(_message.Message):
-    __slots__ = ("execution_mode", "at")
+    __slots__ = ("execution_mode", "at", "step_over_tree_id", "step_over_node_id", "step_over")
     EXECUTION_MODE_FIELD_NUMBER: _ClassVar[int]
     AT_FIELD_NUMBER: _ClassVar[int]
+    STEP_OVER_TREE_ID_FIELD_NUMBER: _ClassVar[int]
+    STEP_OVER_NODE_ID_FIELD_NUMBER: _ClassVar[int]
+    STEP_OVER_FIELD_NUMBER: _ClassVar[int]
     execution_mode: _executive_execution_mode_pb2.ExecutionMode
     at: _timestamp_pb2.Timestamp
-    def __init__(self, execution_mode: _Optional[_Union[_executive_execution_mode_pb2.ExecutionMode, str]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
+    step_over_tree_id: str
+    step_over_node_id: int
+    step_over: bool
+    def __init__(self, execution_mode: _Optional[_Union[_executive_execution_mode_pb2.ExecutionMode, str]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., step_over_tree_id: _Optional[str] = ..., step_over_node_id: _Optional[int] = ..., step_over: _Optional[bool] = ...) -> None: ...
 
 class OperationReset(_message.Message):
     __slots__ = ("keep_blackboard", "at")
@@ -284,14 +290,28 @@ class BlackboardSnapshotDeleted(_message.Message):
     def __init__(self, handle: _Optional[str] = ...) -> None: ...
 
 class SuspendRequested(_message.Message):
-    __slots__ = ("tree_id", "node_id", "reason")
+    __slots__ = ("tree_id", "node_id", "reason", "kind")
+    class Kind(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
+        __slots__ = ()
+        KIND_UNSPECIFIED: _ClassVar[SuspendRequested.Kind]
+        KIND_DEBUG_NODE: _ClassVar[SuspendRequested.Kind]
+        KIND_BREAKPOINT_BEFORE: _ClassVar[SuspendRequested.Kind]
+        KIND_BREAKPOINT_AFTER: _ClassVar[SuspendRequested.Kind]
+        KIND_STEP: _ClassVar[SuspendRequested.Kind]
+    KIND_UNSPECIFIED: SuspendRequested.Kind
+    KIND_DEBUG_NODE: SuspendRequested.Kind
+    KIND_BREAKPOINT_BEFORE: SuspendRequested.Kind
+    KIND_BREAKPOINT_AFTER: SuspendRequested.Kind
+    KIND_STEP: SuspendRequested.Kind
     TREE_ID_FIELD_NUMBER: _ClassVar[int]
     NODE_ID_FIELD_NUMBER: _ClassVar[int]
     REASON_FIELD_NUMBER: _ClassVar[int]
+    KIND_FIELD_NUMBER: _ClassVar[int]
     tree_id: str
     node_id: int
     reason: str
-    def __init__(self, tree_id: _Optional[str] = ..., node_id: _Optional[int] = ..., reason: _Optional[str] = ...) -> None: ...
+    kind: SuspendRequested.Kind
+    def __init__(self, tree_id: _Optional[str] = ..., node_id: _Optional[int] = ..., reason: _Optional[str] = ..., kind: _Optional[_Union[SuspendRequested.Kind, str]] = ...) -> None: ...
 
 class LoopItemsGenerated(_message.Message):
     __slots__ = ("tree_id", "node_id", "items")
