@@ -60,7 +60,7 @@ async def start_executive(
     try:
         app = Executive(
             store,
-            skills or default_skills(),
+            skills or default_skills(test_skills=config.test_skills),
             config=ExecutiveConfig(max_operations=config.max_operations),
         )
         await app.start()

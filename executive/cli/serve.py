@@ -1,0 +1,39 @@
+"""`executive serve`: the gRPC API in the foreground."""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+from pathlib import Path
+
+from executive.cli._common import DEFAULT_DB, DEFAULT_LISTEN
+from executive.runtime import ServeConfig, serve
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("serve", help="serve the gRPC API")
+    p.add_argument("--db", default=DEFAULT_DB, help="SQLite event log (default %(default)s)")
+    p.add_argument("--listen", default=DEFAULT_LISTEN, help="HOST:PORT (default %(default)s)")
+    p.add_argument(
+        "--max-operations",
+        type=int,
+        default=1,
+        help="operations that may exist at once (default %(default)s)",
+    )
+    p.add_argument(
+        "--test-skills",
+        action="store_true",
+        help="also offer the misbehaving skills of skills.testing (for tests and demos)",
+    )
+    p.set_defaults(handler=cmd_serve)
+
+
+def cmd_serve(args: argparse.Namespace) -> int:
+    config = ServeConfig(
+        db=Path(args.db),
+        listen=args.listen,
+        max_operations=args.max_operations,
+        test_skills=args.test_skills,
+    )
+    asyncio.run(serve(config))
+    return 0
