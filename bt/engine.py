@@ -66,9 +66,9 @@ class TickOptions:
     now: timestamp_pb2.Timestamp
     allow_start: bool = True
     cancel: bool = False
-    # Step-wise execution: suspend whenever a node finishes, except nodes in `step_over`.
+    # Step-wise execution: suspend whenever a node finishes, except strictly inside the
+    # step-over subtree of a NEXT (`TreeState.step_over`).
     step_wise: bool = False
-    step_over: frozenset[NodeKey] = frozenset()
 
 
 class _Halt(Exception):
@@ -123,6 +123,8 @@ class Engine:
             if cancel or not self._opts.allow_start:
                 return rt.state
             self._set_state(key, NodeState.SELECTED)
+            if self.state.step_over_pending:
+                self.emit(ev.StepOverStarted(tree_id=key[0], node_id=key[1]))
             if self.index.info(key).node.decorators.breakpoint == Breakpoint.BEFORE:
                 self._suspend(
                     key,
@@ -234,10 +236,14 @@ class Engine:
                 ev.SuspendRequested.KIND_BREAKPOINT_AFTER,
                 f"breakpoint after node {self._name(info)}",
             )
-        if self._opts.step_wise and key not in self._opts.step_over:
+        if self._opts.step_wise and not self._stepping_over(key):
             self._suspend(
                 key, ev.SuspendRequested.KIND_STEP, f"step-wise: node {self._name(info)} finished"
             )
+
+    def _stepping_over(self, key: NodeKey) -> bool:
+        scope = self.state.step_over
+        return scope is not None and key != scope and key in set(self.index.descendants(scope))
 
     def _suspend(self, key: NodeKey, kind: int, reason: str) -> None:
         """Ask the operation to suspend at this node, and stop the tick before anyone reacts."""

@@ -95,6 +95,10 @@ class TreeState:
     calls: dict[str, SkillCall] = field(default_factory=dict)
     blackboard: dict[str, dict[str, any_pb2.Any]] = field(default_factory=dict)
     suspend_requests: list[NodeKey] = field(default_factory=list)
+    # Step-wise NEXT: nodes strictly inside this subtree finish without suspending. Pending
+    # means the next node selected becomes the scope.
+    step_over: NodeKey | None = None
+    step_over_pending: bool = False
 
     @classmethod
     def initial(cls, index: TreeIndex) -> TreeState:
@@ -116,6 +120,8 @@ class TreeState:
         self.conditions.clear()
         self.calls.clear()
         self.suspend_requests.clear()
+        self.step_over = None
+        self.step_over_pending = False
         if not keep_blackboard:
             self.blackboard.clear()
 
@@ -208,6 +214,11 @@ def _suspend_requested(state: TreeState, index: TreeIndex, e: ev.SuspendRequeste
     state.suspend_requests.append(key)
 
 
+def _step_over_started(state: TreeState, index: TreeIndex, e: ev.StepOverStarted) -> None:
+    state.step_over = (e.tree_id, e.node_id)
+    state.step_over_pending = False
+
+
 def _loop_items(state: TreeState, index: TreeIndex, e: ev.LoopItemsGenerated) -> None:
     items = []
     for item in e.items:
@@ -229,6 +240,7 @@ _APPLIERS = {
     ev.NodeCounterChanged: _counter_changed,
     ev.SuspendRequested: _suspend_requested,
     ev.LoopItemsGenerated: _loop_items,
+    ev.StepOverStarted: _step_over_started,
 }
 
 ENGINE_EVENT_TYPES: tuple[type[Message], ...] = tuple(_APPLIERS)

@@ -34,6 +34,11 @@ ExecutionMode = executive_execution_mode_pb2.ExecutionMode
 SimulationMode = executive_execution_mode_pb2.SimulationMode
 
 
+NodeState = BehaviorTree.Node.State
+NOT_YET_RUN = (NodeState.SELECTED, NodeState.ACCEPTED, NodeState.EVALUATING_CONDITION)
+SUSPENSION_CODE = 1  # executive status code of the notice in RunMetadata.diagnostics
+
+
 def stream_name(operation: str) -> str:
     return f"operation-{operation}"
 
@@ -58,7 +63,8 @@ class OperationState:
     running_since: timestamp_pb2.Timestamp | None = None
     execution_mode: int = ExecutionMode.EXECUTION_MODE_UNSPECIFIED
     deleted: bool = False
-    step_over: tuple[str, int] | None = None  # step-wise NEXT: this subtree runs through
+    # Why the operation is suspending or suspended, naming the node where one caused it.
+    suspension: ExtendedStatus | None = None
     history: list[int] = field(default_factory=list)  # every state the stream recorded
 
     @property
@@ -96,6 +102,12 @@ def _state_changed(s: OperationState, e: ev.OperationStateChanged) -> None:
         _add_running_time(s, e.at)
     s.state = e.to_state
     s.history.append(e.to_state)
+    if e.to_state in (S.SUSPENDING, S.SUSPENDED):
+        # SUSPENDED directly is recovery after a restart; its reason names what was running.
+        if s.suspension is None:
+            s.suspension = _suspension(e.reason)
+    elif e.to_state not in (S.SUSPENDING, S.SUSPENDED):
+        s.suspension = None
     if e.to_state == S.RUNNING:
         s.running_since = _copy(e.at)
         if s.start_time is None:
@@ -105,6 +117,23 @@ def _state_changed(s: OperationState, e: ev.OperationStateChanged) -> None:
         s.error_code = e.error_code
     if e.to_state == S.SUCCEEDED and e.HasField("result"):
         s.result = _copy(e.result)
+
+
+def _suspension(reason: str, node: tuple[str, int] | None = None) -> ExtendedStatus:
+    status = ExtendedStatus(title=f"suspended: {reason}" if reason else "suspended")
+    status.severity = ExtendedStatus.INFO
+    status.status_code.component = "executive"
+    status.status_code.code = SUSPENSION_CODE
+    if node is not None:
+        status.related_to.behavior_tree_node.tree_id = node[0]
+        status.related_to.behavior_tree_node.node_id = node[1]
+    return status
+
+
+def _suspend_requested(s: OperationState, e: ev.SuspendRequested) -> None:
+    # The first request of a suspension names it; later ones in the same tick do not.
+    if s.suspension is None:
+        s.suspension = _suspension(e.reason, (e.tree_id, e.node_id))
 
 
 def _add_running_time(s: OperationState, until: timestamp_pb2.Timestamp) -> None:
@@ -118,7 +147,10 @@ def _add_running_time(s: OperationState, until: timestamp_pb2.Timestamp) -> None
 
 def _resumed(s: OperationState, e: ev.OperationResumed) -> None:
     s.execution_mode = e.execution_mode
-    s.step_over = (e.step_over_tree_id, e.step_over_node_id) if e.step_over else None
+    s.run.step_over = None
+    s.run.step_over_pending = e.step_over and not e.step_over_tree_id
+    if e.step_over and e.step_over_tree_id:
+        s.run.step_over = (e.step_over_tree_id, e.step_over_node_id)
 
 
 def _decorators_changed(s: OperationState, e: ev.NodeDecoratorsChanged) -> None:
@@ -137,7 +169,6 @@ def _reset(s: OperationState, e: ev.OperationReset) -> None:
     s.execution_time = None
     s.running_since = None
     s.execution_mode = ExecutionMode.EXECUTION_MODE_UNSPECIFIED
-    s.step_over = None
 
 
 def _deleted(s: OperationState, e: ev.OperationDeleted) -> None:
@@ -160,11 +191,19 @@ def evolve(s: OperationState, event: Message) -> None:
     if isinstance(event, ENGINE_EVENT_TYPES):
         assert s.index is not None
         apply(s.run, s.index, event)
+        observe(s, event)
         return
     handler = _EVOLVERS.get(type(event))
     if handler is not None:
         handler(s, event)  # type: ignore[operator]
     # CommandRecorded changes no state: it is the audit trail.
+
+
+def observe(s: OperationState, event: Message) -> None:
+    """The operation-level effect of an engine event whose tree-state effect is applied (the
+    engine applies its own events as it decides them; see Operation._step)."""
+    if isinstance(event, ev.SuspendRequested):
+        _suspend_requested(s, event)
 
 
 def fold(events: list[Message]) -> OperationState:
@@ -272,9 +311,13 @@ def decide_resume(
         _step_outside_step_wise(s, req.mode)
     mode = ExecutionMode.EXECUTION_MODE_NORMAL if req.mode == Mode.CONTINUE else s.execution_mode
     resumed = ev.OperationResumed(execution_mode=mode, at=at)
-    if req.mode == Mode.NEXT and s.run.suspend_requests:
+    if req.mode == Mode.NEXT:
+        # Step over the node that caused the suspend if it has not run yet (a BEFORE
+        # breakpoint); once it has finished, over the next node that is selected.
         resumed.step_over = True
-        resumed.step_over_tree_id, resumed.step_over_node_id = s.run.suspend_requests[-1]
+        last = s.run.suspend_requests[-1] if s.run.suspend_requests else None
+        if last is not None and s.run.nodes[last].state in NOT_YET_RUN:
+            resumed.step_over_tree_id, resumed.step_over_node_id = last
     return [
         resumed,
         *resume_events(s.run, at),

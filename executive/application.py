@@ -190,3 +190,29 @@ class Executive:
             actor,
             lambda s, now: aggregate.decide_start(s, request, now),
         )
+
+    async def create_from(
+        self, build: Callable[[str, timestamp_pb2.Timestamp], list[Message]],
+        record: ev.CommandRecorded,
+    ) -> Operation:
+        """Create an operation whose first events (after `record`) are `build(name, now)`
+        (ForkRun); refused, and recorded so, like CreateOperation when no more may exist."""
+        async with self._create_lock:
+            try:
+                if len(self._operations) >= self.config.max_operations:
+                    raise PreconditionError(
+                        f"at most {self.config.max_operations} operation(s) may exist; delete "
+                        f"one first: {', '.join(self._operations)}"
+                    )
+                name, now = self._new_name(), self._clock()
+                events = [record, *build(name, now)]
+            except ExecutiveError as exc:
+                await self.record_rejection(record, exc)
+                raise
+            record.at.CopyFrom(now)
+            record.accepted = True
+            record.operation_name = name
+            await self.store.append(stream_name(name), codec.encode_all(events), NO_STREAM)
+            op = self._operation(fold(events))
+            self._operations[name] = op
+            return op

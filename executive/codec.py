@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from executive_pb.executive.v1 import events_pb2
+from executive_pb.executive.v1 import audit_pb2, events_pb2
 from google.protobuf import json_format, message_factory
 from google.protobuf.message import Message
 
@@ -14,6 +14,8 @@ _TYPES: dict[str, type[Message]] = {
     name: message_factory.GetMessageClass(desc)
     for name, desc in events_pb2.DESCRIPTOR.message_types_by_name.items()
 }
+# Events declared beside the service that writes them (not every message of those files).
+_TYPES.update({cls.DESCRIPTOR.name: cls for cls in (audit_pb2.OperationForked,)})
 
 
 class UnknownEventTypeError(ValueError):

@@ -27,7 +27,7 @@ from bt.state import NodeState, SkillCall
 from bt.status import node_status
 from eventstore import Recorder
 from executive import codec
-from executive.aggregate import OperationState, evolve, stream_name, transition
+from executive.aggregate import OperationState, evolve, observe, stream_name, transition
 from executive.controls import abandon_status
 from executive.errors import ExecutiveError
 from executive.views import run_metadata
@@ -189,11 +189,12 @@ class Operation:
             allow_start=s.state == S.RUNNING,
             cancel=s.state == S.CANCELING,
             step_wise=s.execution_mode == ExecutionMode.EXECUTION_MODE_STEP_WISE,
-            step_over=self._step_over(),
         )
         engine = Engine(s.index, s.run)
         ticked = engine.settle(opts) if s.state == S.SUSPENDING else engine.tick(s.root, opts)
         out.extend(ticked)
+        for event in ticked:
+            observe(s, event)
         root = s.run.nodes[s.root]
         abandoned = any(c.outcome == Outcome.OUTCOME_ABANDONED for c in s.run.calls.values())
         if root.state == NodeState.SUCCEEDED:
@@ -214,12 +215,6 @@ class Operation:
                 emit(event)
             emit(transition(s, S.SUSPENDED, now, reason="every running node has finished"))
         return out
-
-    def _step_over(self) -> frozenset[tuple[str, int]]:
-        s = self.state
-        if s.step_over is None or s.index is None:
-            return frozenset()
-        return frozenset({s.step_over, *s.index.descendants(s.step_over)})
 
     def _success(self, now: timestamp_pb2.Timestamp) -> Message:
         s = self.state

@@ -8,6 +8,7 @@ from executive_pb.intrinsic.executive import (
     run_metadata_pb2,
     run_response_pb2,
 )
+from executive_pb.intrinsic.status import extended_status_pb2
 from google.longrunning import operations_pb2
 from google.protobuf import any_pb2, field_mask_pb2
 from google.rpc import code_pb2, status_pb2
@@ -56,7 +57,17 @@ def run_metadata(s: OperationState) -> RunMetadata:
         md.execution_time.CopyFrom(s.execution_time)
     if s.diagnostics is not None:
         md.diagnostics.CopyFrom(s.diagnostics)
+    if s.suspension is not None:
+        _add_notice(md, s.suspension)
     return md
+
+
+def _add_notice(md: RunMetadata, notice: extended_status_pb2.ExtendedStatus) -> None:
+    """Creation warnings stay in diagnostics; a notice (why it is suspended) joins them."""
+    if md.HasField("diagnostics"):
+        md.diagnostics.context.append(notice)
+    else:
+        md.diagnostics.CopyFrom(notice)
 
 
 def operation(s: OperationState, metadata: RunMetadata | None) -> operations_pb2.Operation:

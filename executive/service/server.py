@@ -3,7 +3,12 @@
 from __future__ import annotations
 
 import grpc
-from executive_pb.executive.v1 import skill_catalog_pb2, skill_catalog_pb2_grpc
+from executive_pb.executive.v1 import (
+    audit_pb2,
+    audit_pb2_grpc,
+    skill_catalog_pb2,
+    skill_catalog_pb2_grpc,
+)
 from executive_pb.intrinsic.executive import (
     blackboard_service_pb2,
     blackboard_service_pb2_grpc,
@@ -14,6 +19,7 @@ from grpc_health.v1 import health, health_pb2, health_pb2_grpc
 from grpc_reflection.v1alpha import reflection
 
 from executive.application import Executive
+from executive.service.audit_servicer import AuditServicer
 from executive.service.blackboard_servicer import BlackboardServicer
 from executive.service.catalog_servicer import SkillCatalogServicer
 from executive.service.executive_servicer import ExecutiveServicer
@@ -22,6 +28,7 @@ SERVICE_NAMES = (
     executive_service_pb2.DESCRIPTOR.services_by_name["ExecutiveService"].full_name,
     blackboard_service_pb2.DESCRIPTOR.services_by_name["ExecutiveBlackboard"].full_name,
     skill_catalog_pb2.DESCRIPTOR.services_by_name["SkillCatalog"].full_name,
+    audit_pb2.DESCRIPTOR.services_by_name["Audit"].full_name,
 )
 
 MAX_MESSAGE_BYTES = 16 * 1024 * 1024
@@ -44,6 +51,7 @@ async def build_server(app: Executive, address: str) -> tuple[grpc.aio.Server, i
     skill_catalog_pb2_grpc.add_SkillCatalogServicer_to_server(
         SkillCatalogServicer(app.skills), server
     )
+    audit_pb2_grpc.add_AuditServicer_to_server(AuditServicer(app), server)
     health_servicer = health.aio.HealthServicer()
     health_pb2_grpc.add_HealthServicer_to_server(health_servicer, server)
     for name in (*SERVICE_NAMES, ""):

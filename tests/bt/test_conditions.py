@@ -8,16 +8,17 @@ from __future__ import annotations
 
 import pytest
 
-from tests.bt.test_nodes import (
+from tests.conftest import Cell, fail, log, wait
+from tests.trees import (
     ExtendedStatus,
-    _branch,
-    _fallback,
     blackboard,
+    branch,
     cel,
     condition,
     data,
     decorate,
     error_status,
+    fallback,
     node,
     op_state,
     reason,
@@ -27,7 +28,6 @@ from tests.bt.test_nodes import (
     states,
     task_state,
 )
-from tests.conftest import Cell, fail, log, wait
 
 ERR = "nope > 0"  # an expression that fails to evaluate: `nope` is not on the blackboard
 
@@ -37,7 +37,7 @@ SETUP_STATES = {"set_x": "SUCCEEDED", "set_name": "SUCCEEDED"}
 
 def judge(cell: Cell, cond: str, *setup: str):  # type: ignore[no-untyped-def]
     """Run `setup` then a branch on `cond`; (operation, metadata, the branch's `if`)."""
-    br = _branch(cond, log("then", name="then", into="took"), log("else", name="else", into="took"))
+    br = branch(cond, log("then", name="then", into="took"), log("else", name="else", into="took"))
     op, md = run(cell, root(seq(*setup, br, name="main")))
     return op, md, getattr(node(md, "br").branch, "if")
 
@@ -276,12 +276,12 @@ def test_status_match_on_a_status_written_by_on_failure(cell: Cell) -> None:
             'title: "pick failed" status_code { component: "app" code: 7 } } } }'
         ),
     )
-    recover = _branch(
+    recover = branch(
         'status_match { blackboard_key: "why" status_code { component: "app" code: 7 } }',
         log("recovered", name="then", into="took"),
         fail("other", name="else"),
     )
-    op, md = run(cell, root(_fallback((None, pick), (None, recover))))
+    op, md = run(cell, root(fallback((None, pick), (None, recover))))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {
         "fb": "SUCCEEDED",

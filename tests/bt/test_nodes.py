@@ -7,25 +7,47 @@ error or response and the blackboard. Conditions are in test_conditions.py.
 
 from __future__ import annotations
 
-from typing import Any as AnyType
-
 import grpc
 import pytest
 from executive_pb.intrinsic.executive import (
-    any_list_pb2,
     behavior_tree_pb2,
-    blackboard_service_pb2,
-    blackboard_service_pb2_grpc,
     run_metadata_pb2,
-    run_response_pb2,
 )
 from executive_pb.intrinsic.status import extended_status_pb2
 from google.longrunning import operations_pb2
-from google.protobuf import any_pb2, wrappers_pb2
+from google.protobuf import wrappers_pb2
 from google.rpc import code_pb2
 
-from executive.client import ExecutiveClient, metadata_of
-from tests.conftest import Cell, fail, log, task, tree, wait
+from executive.client import metadata_of
+from tests.conftest import Cell, fail, log, task, wait
+from tests.trees import (
+    blackboard,
+    blackboard_value,
+    branch,
+    cel,
+    condition,
+    data,
+    decorate,
+    error_status,
+    fallback,
+    loop,
+    node,
+    noop,
+    op_state,
+    par,
+    py,
+    reason,
+    result,
+    resume_until_done,
+    retry,
+    root,
+    run,
+    seq,
+    states,
+    store,
+    string_item,
+    task_state,
+)
 
 BehaviorTree = behavior_tree_pb2.BehaviorTree
 Node = BehaviorTree.Node
@@ -35,199 +57,6 @@ RunMetadata = run_metadata_pb2.RunMetadata
 S = RunMetadata.State
 ExtendedStatus = extended_status_pb2.ExtendedStatus
 Operation = operations_pb2.Operation
-
-TIMEOUT = 10.0  # seconds a single tree may take before a test gives up (they take ~0.1 s)
-
-
-# --- running trees and reading the result -------------------------------------------------------
-
-
-def run(cell: Cell, text: str, *, timeout: float = TIMEOUT) -> tuple[Operation, RunMetadata]:
-    """Create and start the tree in `text`; poll until it has stopped; (operation, metadata)."""
-    op = cell.client.create(tree(text))
-    cell.client.start(op.name)
-    op = cell.client.wait_stopped(op.name, timeout=timeout)
-    return op, metadata_of(op)
-
-
-def resume_until_done(client: ExecutiveClient, name: str) -> tuple[Operation, RunMetadata]:
-    client.resume(name)
-    op = client.wait_for(name, lambda o: o.done, timeout=TIMEOUT)
-    return op, metadata_of(op)
-
-
-def nodes(md: RunMetadata) -> dict[str, Node]:
-    """Every named node of the rendered tree (process tree, sub-trees, condition trees)."""
-    found: dict[str, Node] = {}
-
-    def visit(message: AnyType) -> None:
-        if isinstance(message, Node) and message.HasField("name"):
-            assert message.name not in found, f"node name {message.name!r} used twice"
-            found[message.name] = message
-        for field, value in message.ListFields():
-            if field.type != field.TYPE_MESSAGE or field.message_type.GetOptions().map_entry:
-                continue
-            if field.message_type.full_name == "google.protobuf.Any":
-                continue
-            for item in value if field.is_repeated else [value]:
-                visit(item)
-
-    visit(md.behavior_tree)
-    return found
-
-
-def node(md: RunMetadata, name: str) -> Node:
-    return nodes(md)[name]
-
-
-def states(md: RunMetadata) -> dict[str, str]:
-    """The state of every named node, by name: {"greet": "SUCCEEDED", ...}."""
-    return {name: Node.State.Name(n.state) for name, n in nodes(md).items()}
-
-
-def state(md: RunMetadata, name: str) -> str:
-    return Node.State.Name(node(md, name).state)
-
-
-def reason(md: RunMetadata, name: str) -> str:
-    n = node(md, name)
-    return Node.FailureReason.Name(n.failure_reason) if n.HasField("failure_reason") else ""
-
-
-def task_state(md: RunMetadata, name: str) -> str:
-    return TaskState.State.Name(node(md, name).task.state)
-
-
-def condition(c: CondState) -> tuple[str, bool | None]:
-    """A condition's (state, satisfied); satisfied is None when the field is absent."""
-    return CondState.State.Name(c.state), (c.satisfied if c.HasField("satisfied") else None)
-
-
-def op_state(op: Operation) -> str:
-    return S.Name(metadata_of(op).operation_state)
-
-
-def error_status(op: Operation) -> ExtendedStatus:
-    """The ExtendedStatus in the failed operation's error details."""
-    assert op.done and op.HasField("error"), op
-    found = [d for d in op.error.details if d.Is(ExtendedStatus.DESCRIPTOR)]
-    assert found, f"no ExtendedStatus in {op.error}"
-    status = ExtendedStatus()
-    found[0].Unpack(status)
-    return status
-
-
-def result(op: Operation) -> AnyType:
-    """RunResponse.result of a succeeded operation, as a Python value."""
-    assert op.done and op.HasField("response"), op
-    response = run_response_pb2.RunResponse()
-    assert op.response.Unpack(response)
-    assert response.HasField("result"), "the operation has no result"
-    return py(response.result)
-
-
-_WRAPPERS = {
-    w.DESCRIPTOR.full_name: w
-    for w in (
-        wrappers_pb2.Int64Value,
-        wrappers_pb2.StringValue,
-        wrappers_pb2.BoolValue,
-        wrappers_pb2.DoubleValue,
-        wrappers_pb2.UInt64Value,
-    )
-}
-
-
-def py(value: any_pb2.Any) -> AnyType:
-    """A blackboard value as plain Python: wrappers → scalars, AnyList → list, else message."""
-    name = value.TypeName()
-    if name == any_list_pb2.AnyList.DESCRIPTOR.full_name:
-        items = any_list_pb2.AnyList()
-        value.Unpack(items)
-        return [py(item) for item in items.items]
-    if name in _WRAPPERS:
-        wrapper = _WRAPPERS[name]()
-        value.Unpack(wrapper)
-        return wrapper.value
-    if name == ExtendedStatus.DESCRIPTOR.full_name:
-        status = ExtendedStatus()
-        value.Unpack(status)
-        return status
-    raise AssertionError(f"unexpected blackboard value type {name}")
-
-
-def blackboard(cell: Cell, op: Operation) -> dict[str, AnyType]:
-    """Every blackboard value of the operation (all scopes), decoded with `py`."""
-    stub = blackboard_service_pb2_grpc.ExecutiveBlackboardStub(cell.client.channel)
-    response = stub.ListBlackboardValues(
-        blackboard_service_pb2.ListBlackboardValuesRequest(
-            operation_name=op.name, view=blackboard_service_pb2.ListBlackboardValuesRequest.FULL
-        )
-    )
-    return {v.key: py(v.value) for v in response.values}
-
-
-def blackboard_value(cell: Cell, op: Operation, key: str) -> any_pb2.Any:
-    stub = blackboard_service_pb2_grpc.ExecutiveBlackboardStub(cell.client.channel)
-    return stub.GetBlackboardValue(
-        blackboard_service_pb2.GetBlackboardValueRequest(key=key, operation_name=op.name)
-    ).value
-
-
-# --- building trees in text format --------------------------------------------------------------
-
-
-def _label(name: str) -> str:
-    return f'name: "{name}"' if name else ""
-
-
-def seq(*children: str, name: str = "") -> str:
-    kids = " ".join(f"children {c}" for c in children)
-    return f"{{ {_label(name)} sequence {{ {kids} }} }}"
-
-
-def par(*children: str, name: str = "") -> str:
-    kids = " ".join(f"children {c}" for c in children)
-    return f"{{ {_label(name)} parallel {{ {kids} }} }}"
-
-
-def noop(name: str) -> str:
-    return task("executive.noop", name=name)
-
-
-def cel(expression: str) -> str:
-    """A blackboard condition (text of a Condition message body)."""
-    assert '"' not in expression
-    return f'blackboard {{ cel_expression: "{expression}" }}'
-
-
-def store(key: str, source: str, name: str = "") -> str:
-    """A data node writing to `key` from `source` (text of the `input_type` field)."""
-    return (
-        f'{{ {_label(name)} data {{ create_or_update {{ blackboard_key: "{key}" {source} }} }} }}'
-    )
-
-
-def data(key: str, expression: str, name: str = "") -> str:
-    """A data node writing the CEL `expression`'s value to `key`."""
-    assert '"' not in expression
-    return store(key, f'cel_expression: "{expression}"', name)
-
-
-def decorate(node_text: str, decorators: str) -> str:
-    """`node_text` (a `{ ... }` node) with `decorators { ... }` added."""
-    assert node_text.rstrip().endswith("}")
-    return node_text.rstrip()[:-1] + f" decorators {{ {decorators} }} }}"
-
-
-def root(node_text: str, *, returns: str = "") -> str:
-    ret = f'return_value_expression: "{returns}"' if returns else ""
-    return f"root {node_text} {ret}"
-
-
-def string_item(text: str) -> str:
-    return f'items {{ [type.googleapis.com/google.protobuf.StringValue] {{ value: "{text}" }} }}'
-
 
 # --- sequence -----------------------------------------------------------------------------------
 
@@ -425,16 +254,11 @@ def test_selector_deprecated_children_without_satisfied_guard_fail(cell: Cell) -
 # --- fallback -----------------------------------------------------------------------------------
 
 
-def _fallback(*tries: tuple[str | None, str], name: str = "fb") -> str:
-    text = " ".join(f"tries {{ {f'condition {{ {c} }}' if c else ''} node {n} }}" for c, n in tries)
-    return f'{{ name: "{name}" fallback {{ {text} }} }}'
-
-
 def test_fallback_first_success_wins(cell: Cell) -> None:
     op, md = run(
         cell,
         root(
-            _fallback(
+            fallback(
                 (None, fail("first try failed", name="t1")),
                 (None, log("second", name="t2", into="took")),
                 (None, log("third", name="t3", into="took")),
@@ -448,7 +272,7 @@ def test_fallback_first_success_wins(cell: Cell) -> None:
 
 def test_fallback_fails_when_every_try_fails(cell: Cell) -> None:
     op, md = run(
-        cell, root(_fallback((None, fail("first", name="t1")), (None, fail("second", name="t2"))))
+        cell, root(fallback((None, fail("first", name="t1")), (None, fail("second", name="t2"))))
     )
     assert op_state(op) == "FAILED"
     assert states(md) == {"fb": "FAILED", "t1": "FAILED", "t2": "FAILED"}
@@ -463,7 +287,7 @@ def test_fallback_skips_a_try_whose_condition_is_unsatisfied(cell: Cell) -> None
     op, md = run(
         cell,
         root(
-            _fallback(
+            fallback(
                 (cel("false"), log("skipped", name="t1", into="took")),
                 (cel("true"), log("ran", name="t2", into="took")),
             )
@@ -478,7 +302,7 @@ def test_fallback_skips_a_try_whose_condition_is_unsatisfied(cell: Cell) -> None
 
 
 def test_fallback_with_only_unsatisfied_tries_fails(cell: Cell) -> None:
-    op, md = run(cell, root(_fallback((cel("false"), noop("t1")))))
+    op, md = run(cell, root(fallback((cel("false"), noop("t1")))))
     assert op_state(op) == "FAILED"
     assert states(md) == {"fb": "FAILED", "t1": "ACCEPTED"}
 
@@ -500,15 +324,6 @@ def test_empty_fallback_fails(cell: Cell) -> None:
 # --- branch -------------------------------------------------------------------------------------
 
 
-def _branch(cond: str, then: str | None, otherwise: str | None) -> str:
-    parts = f"if {{ {cond} }}"
-    if then is not None:
-        parts += f" then {then}"
-    if otherwise is not None:
-        parts += f" else {otherwise}"
-    return f'{{ name: "br" branch {{ {parts} }} }}'
-
-
 @pytest.mark.parametrize(
     ("flag", "taken", "skipped"), [("true", "then", "else"), ("false", "else", "then")]
 )
@@ -518,7 +333,7 @@ def test_branch_runs_then_or_else(cell: Cell, flag: str, taken: str, skipped: st
         root(
             seq(
                 data("flag", flag, name="set"),
-                _branch(
+                branch(
                     cel("flag"),
                     log("then", name="then", into="took"),
                     log("else", name="else", into="took"),
@@ -540,7 +355,7 @@ def test_branch_runs_then_or_else(cell: Cell, flag: str, taken: str, skipped: st
 
 
 def test_branch_result_is_the_child_result(cell: Cell) -> None:
-    op, md = run(cell, root(_branch(cel("true"), fail("then failed", name="then"), noop("else"))))
+    op, md = run(cell, root(branch(cel("true"), fail("then failed", name="then"), noop("else"))))
     assert op_state(op) == "FAILED"
     assert states(md) == {"br": "FAILED", "then": "FAILED", "else": "ACCEPTED"}
     assert op.error.message == "then failed"
@@ -559,7 +374,7 @@ def test_branch_missing_child_counts_as_success(
     op, md = run(
         cell,
         root(
-            _branch(
+            branch(
                 cel(flag),
                 fail("must not run", name=then) if then else None,
                 fail("must not run", name=otherwise) if otherwise else None,
@@ -573,21 +388,10 @@ def test_branch_missing_child_counts_as_success(
 # --- retry --------------------------------------------------------------------------------------
 
 
-def _retry(child: str, *, max_tries: int = 0, recovery: str = "", counter: str = "n") -> str:
-    parts = f"child {child}"
-    if max_tries:
-        parts += f" max_tries: {max_tries}"
-    if recovery:
-        parts += f" recovery {recovery}"
-    if counter:
-        parts += f' retry_counter_blackboard_key: "{counter}"'
-    return f'{{ name: "retry" retry {{ {parts} }} }}'
-
-
 def test_retry_succeeds_after_failures_with_recovery(cell: Cell) -> None:
     attempt = seq(
         data("seen", "seen + [n]", name="record"),
-        _branch(
+        branch(
             cel("n < 2"),
             fail("not yet", name="not_yet"),
             log("made it", name="made_it", into="result"),
@@ -600,7 +404,7 @@ def test_retry_succeeds_after_failures_with_recovery(cell: Cell) -> None:
             seq(
                 data("seen", "[]", name="init_seen"),
                 data("recoveries", "0", name="init_recoveries"),
-                _retry(
+                retry(
                     attempt,
                     max_tries=5,
                     recovery=data("recoveries", "recoveries + 1", name="recover"),
@@ -640,7 +444,7 @@ def test_retry_fails_when_max_tries_is_reached(cell: Cell) -> None:
             seq(
                 data("seen", "[]", name="init_seen"),
                 data("recoveries", "0", name="init_recoveries"),
-                _retry(
+                retry(
                     attempt,
                     max_tries=3,
                     recovery=data("recoveries", "recoveries + 1", name="recover"),
@@ -671,11 +475,11 @@ def test_retry_fails_when_max_tries_is_reached(cell: Cell) -> None:
 def test_retry_without_recovery_reruns_the_child(cell: Cell) -> None:
     attempt = seq(
         data("seen", "seen + [n]", name="record"),
-        _branch(cel("n == 0"), fail("first fails", name="first_fails"), None),
+        branch(cel("n == 0"), fail("first fails", name="first_fails"), None),
         name="attempt",
     )
     op, md = run(
-        cell, root(seq(data("seen", "[]", name="init"), _retry(attempt, max_tries=2), name="main"))
+        cell, root(seq(data("seen", "[]", name="init"), retry(attempt, max_tries=2), name="main"))
     )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {
@@ -695,7 +499,7 @@ def test_retry_fails_when_recovery_fails(cell: Cell) -> None:
     op, md = run(
         cell,
         root(
-            _retry(
+            retry(
                 fail("child failed", name="child"),
                 max_tries=5,
                 recovery=fail("recovery failed", name="recover"),
@@ -712,22 +516,13 @@ def test_retry_fails_when_recovery_fails(cell: Cell) -> None:
 # --- loop ---------------------------------------------------------------------------------------
 
 
-def _loop(body: str, *, max_times: int = 0, counter: str = "i", extra: str = "") -> str:
-    parts = f"do {body} {extra}"
-    if max_times:
-        parts += f" max_times: {max_times}"
-    if counter:
-        parts += f' loop_counter_blackboard_key: "{counter}"'
-    return f'{{ name: "loop" loop {{ {parts} }} }}'
-
-
 def test_loop_runs_max_times(cell: Cell) -> None:
     op, md = run(
         cell,
         root(
             seq(
                 data("seen", "[]", name="init"),
-                _loop(data("seen", "seen + [i]", name="body"), max_times=3),
+                loop(data("seen", "seen + [i]", name="body"), max_times=3),
                 name="main",
             )
         ),
@@ -751,7 +546,7 @@ def test_loop_while_condition_over_the_counter(cell: Cell) -> None:
         root(
             seq(
                 data("seen", "[]", name="init"),
-                _loop(data("seen", "seen + [i]", name="body"), extra=f"while {{ {cel('i < 2')} }}"),
+                loop(data("seen", "seen + [i]", name="body"), extra=f"while {{ {cel('i < 2')} }}"),
                 name="main",
             )
         ),
@@ -771,7 +566,7 @@ def test_loop_while_condition_over_the_counter(cell: Cell) -> None:
 def test_loop_while_unsatisfied_at_once_runs_zero_iterations(cell: Cell) -> None:
     op, md = run(
         cell,
-        root(_loop(log("never", name="body", into="ran"), extra=f"while {{ {cel('false')} }}")),
+        root(loop(log("never", name="body", into="ran"), extra=f"while {{ {cel('false')} }}")),
     )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"loop": "SUCCEEDED", "body": "ACCEPTED"}
@@ -783,10 +578,10 @@ def test_loop_fails_when_do_fails(cell: Cell) -> None:
     # No while and no max_times: the loop repeats until its body fails.
     body = seq(
         data("seen", "seen + [i]", name="record"),
-        _branch(cel("i == 2"), fail("third iteration failed", name="boom"), None),
+        branch(cel("i == 2"), fail("third iteration failed", name="boom"), None),
         name="body",
     )
-    op, md = run(cell, root(seq(data("seen", "[]", name="init"), _loop(body), name="main")))
+    op, md = run(cell, root(seq(data("seen", "[]", name="init"), loop(body), name="main")))
     assert op_state(op) == "FAILED"
     assert states(md) == {
         "main": "FAILED",
@@ -815,7 +610,7 @@ def test_loop_for_each_over_protos(cell: Cell) -> None:
         root(
             seq(
                 data("seen", "[]", name="init"),
-                _loop(
+                loop(
                     data("seen", "seen + [string(i) + ':' + item.title]", name="body"),
                     extra=for_each,
                 ),
@@ -846,7 +641,7 @@ def test_loop_for_each_over_a_generator_expression(cell: Cell) -> None:
             seq(
                 data("xs", "[1, 2, 3]", name="init_xs"),
                 data("total", "0", name="init_total"),
-                _loop(data("total", "total + item", name="body"), counter="", extra=for_each),
+                loop(data("total", "total + item", name="body"), counter="", extra=for_each),
                 name="main",
             ),
             returns="total",
@@ -865,9 +660,9 @@ def test_loop_for_each_over_a_generator_expression(cell: Cell) -> None:
     assert result(op) == 60
 
 
-def test_loop_for_each_generator_error_fails_the_loop(cell: Cell) -> None:
+def test_loop_for_each_generator_error_fails_theloop(cell: Cell) -> None:
     for_each = 'for_each { generator_cel_expression: "missing_list" value_blackboard_key: "x" }'
-    op, md = run(cell, root(_loop(noop("body"), counter="", extra=for_each)))
+    op, md = run(cell, root(loop(noop("body"), counter="", extra=for_each)))
     assert op_state(op) == "FAILED"
     assert states(md) == {"loop": "FAILED", "body": "ACCEPTED"}
     assert "missing_list" in error_status(op).title
@@ -1312,7 +1107,7 @@ def test_on_failure_writes_the_given_extended_status_with_context(cell: Cell) ->
         ),
     )
     ok = decorate(noop("ok"), 'on_failure { emit_extended_status { to_blackboard_key: "ok_why" } }')
-    op, md = run(cell, root(_fallback((None, pick), (None, ok))))
+    op, md = run(cell, root(fallback((None, pick), (None, ok))))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"fb": "SUCCEEDED", "pick": "FAILED", "ok": "SUCCEEDED"}
     values = blackboard(cell, op)

@@ -313,6 +313,14 @@ class SuspendRequested(_message.Message):
     kind: SuspendRequested.Kind
     def __init__(self, tree_id: _Optional[str] = ..., node_id: _Optional[int] = ..., reason: _Optional[str] = ..., kind: _Optional[_Union[SuspendRequested.Kind, str]] = ...) -> None: ...
 
+class StepOverStarted(_message.Message):
+    __slots__ = ("tree_id", "node_id")
+    TREE_ID_FIELD_NUMBER: _ClassVar[int]
+    NODE_ID_FIELD_NUMBER: _ClassVar[int]
+    tree_id: str
+    node_id: int
+    def __init__(self, tree_id: _Optional[str] = ..., node_id: _Optional[int] = ...) -> None: ...
+
 class LoopItemsGenerated(_message.Message):
     __slots__ = ("tree_id", "node_id", "items")
     TREE_ID_FIELD_NUMBER: _ClassVar[int]
