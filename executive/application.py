@@ -192,7 +192,8 @@ class Executive:
         )
 
     async def create_from(
-        self, build: Callable[[str, timestamp_pb2.Timestamp], list[Message]],
+        self,
+        build: Callable[[str, timestamp_pb2.Timestamp], list[Message]],
         record: ev.CommandRecorded,
     ) -> Operation:
         """Create an operation whose first events (after `record`) are `build(name, now)`

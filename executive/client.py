@@ -86,6 +86,36 @@ class ExecutiveClient:
             pb.ResetOperationRequest(name=name, keep_blackboard=keep_blackboard)
         )
 
+    def force_abandon(self, name: str) -> None:
+        self.stub.ForceAbandonOperation(pb.ForceAbandonOperationRequest(name=name))
+
+    def breakpoints(self, name: str) -> list[behavior_tree_pb2.BehaviorTree.Breakpoint]:
+        return list(self.stub.ListBreakpoints(pb.ListBreakpointsRequest(name=name)).breakpoints)
+
+    def add_breakpoint(self, name: str, tree_id: str, node_id: int, kind: int) -> None:
+        bp = behavior_tree_pb2.BehaviorTree.Breakpoint(tree_id=tree_id, node_id=node_id, type=kind)
+        self.stub.CreateBreakpoint(pb.CreateBreakpointRequest(name=name, breakpoint=bp))
+
+    def remove_breakpoint(self, name: str, tree_id: str, node_id: int) -> None:
+        bp = behavior_tree_pb2.BehaviorTree.Breakpoint(tree_id=tree_id, node_id=node_id)
+        self.stub.DeleteBreakpoint(pb.DeleteBreakpointRequest(name=name, breakpoint=bp))
+
+    def remove_all_breakpoints(self, name: str) -> None:
+        self.stub.DeleteAllBreakpoints(pb.DeleteAllBreakpointsRequest(name=name))
+
+    def set_execution_settings(
+        self,
+        name: str,
+        tree_id: str,
+        node_id: int,
+        settings: behavior_tree_pb2.BehaviorTree.Node.ExecutionSettings,
+    ) -> None:
+        self.stub.SetNodeExecutionSettings(
+            pb.SetNodeExecutionSettingsRequest(
+                name=name, tree_id=tree_id, node_id=node_id, execution_settings=settings
+            )
+        )
+
     def delete(self, name: str) -> None:
         self.stub.DeleteOperation(operations_pb2.DeleteOperationRequest(name=name))
 

@@ -27,7 +27,8 @@ Outcome = ev.SkillCallFinished
 class BreakpointNotFoundError(OperationNotFoundError):
     def __init__(self, tree_id: str, node_id: int) -> None:
         super(OperationNotFoundError, self).__init__(
-            f"no breakpoint at tree {tree_id!r}, node {node_id}")
+            f"no breakpoint at tree {tree_id!r}, node {node_id}"
+        )
 
 
 def node_of(s: OperationState, tree_id: str, node_id: int) -> NodeInfo:
@@ -51,10 +52,10 @@ def breakpoints(s: OperationState) -> list[Breakpoint]:
     ]
 
 
-def _decorators_changed(info: NodeInfo, decorators: BehaviorTree.Node.Decorators
-                        ) -> ev.NodeDecoratorsChanged:
-    return ev.NodeDecoratorsChanged(tree_id=info.key[0], node_id=info.key[1],
-                                    decorators=decorators)
+def _decorators_changed(
+    info: NodeInfo, decorators: BehaviorTree.Node.Decorators
+) -> ev.NodeDecoratorsChanged:
+    return ev.NodeDecoratorsChanged(tree_id=info.key[0], node_id=info.key[1], decorators=decorators)
 
 
 def decide_create_breakpoint(bp: Breakpoint):  # type: ignore[no-untyped-def]
@@ -83,16 +84,16 @@ def decide_delete_breakpoint(tree_id: str, node_id: int):  # type: ignore[no-unt
     return decide
 
 
-def decide_delete_all_breakpoints(s: OperationState, now: timestamp_pb2.Timestamp
-                                  ) -> list[Message]:
+def decide_delete_all_breakpoints(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Message]:
     out: list[Message] = []
     for bp in breakpoints(s):
         out.extend(decide_delete_breakpoint(bp.tree_id, bp.node_id)(s, now))
     return out
 
 
-def decide_execution_settings(tree_id: str, node_id: int,
-                              settings: BehaviorTree.Node.ExecutionSettings):  # type: ignore[no-untyped-def]
+def decide_execution_settings(
+    tree_id: str, node_id: int, settings: BehaviorTree.Node.ExecutionSettings
+):  # type: ignore[no-untyped-def]
     def decide(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Message]:
         info = node_of(s, tree_id, node_id)
         decorators = BehaviorTree.Node.Decorators()
@@ -110,9 +111,15 @@ def decide_force_abandon(s: OperationState, now: timestamp_pb2.Timestamp) -> lis
     for call in s.run.calls_in_flight():
         status = node_status(
             f"skill call {call.call_id} ({call.skill_id}) abandoned: it did not stop after "
-            "the cancel", tree_id=call.key[0], node_id=call.key[1])
-        out.append(ev.SkillCallFinished(call_id=call.call_id, outcome=Outcome.OUTCOME_ABANDONED,
-                                        status=status, at=now))
+            "the cancel",
+            tree_id=call.key[0],
+            node_id=call.key[1],
+        )
+        out.append(
+            ev.SkillCallFinished(
+                call_id=call.call_id, outcome=Outcome.OUTCOME_ABANDONED, status=status, at=now
+            )
+        )
     return out
 
 
@@ -121,8 +128,10 @@ def abandon_status(s: OperationState, now: timestamp_pb2.Timestamp) -> ExtendedS
     abandoned = [c for c in s.run.calls.values() if c.outcome == Outcome.OUTCOME_ABANDONED]
     status = ExtendedStatus(
         title=f"operation {s.name} was force-abandoned; {len(abandoned)} skill call(s) were "
-              "abandoned and are in an unknown state",
-        severity=ExtendedStatus.ERROR, timestamp=now)
+        "abandoned and are in an unknown state",
+        severity=ExtendedStatus.ERROR,
+        timestamp=now,
+    )
     status.status_code.component = "executive"
     status.status_code.code = 8
     status.context.extend(c.status for c in abandoned if c.status is not None)

@@ -281,8 +281,10 @@ class Operation:
                 running = self._calls.get(event.call_id)
                 if running is not None:
                     running[1].cancel_requested.set()
-            elif (isinstance(event, ev.SkillCallFinished)
-                  and event.outcome == Outcome.OUTCOME_ABANDONED):
+            elif (
+                isinstance(event, ev.SkillCallFinished)
+                and event.outcome == Outcome.OUTCOME_ABANDONED
+            ):
                 # Abandoned: stop waiting for the skill; whatever it does now is not recorded.
                 abandoned = self._calls.pop(event.call_id, None)
                 if abandoned is not None:

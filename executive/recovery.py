@@ -30,8 +30,9 @@ def recovery_events(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Mes
     if s.state == S.CANCELING:
         # The skills stopped with the process; the next engine step cancels their nodes.
         return [
-            ev.SkillCallFinished(call_id=c.call_id, outcome=ev.SkillCallFinished.OUTCOME_CANCELED,
-                                 at=now)
+            ev.SkillCallFinished(
+                call_id=c.call_id, outcome=ev.SkillCallFinished.OUTCOME_CANCELED, at=now
+            )
             for c in s.run.calls_in_flight()
         ]
     return []

@@ -51,10 +51,12 @@ def _evolve(run: Run, e: object) -> None:
     elif isinstance(e, ev.OperationCreated):
         run.name = e.name
         run.tree_name = e.behavior_tree.name
-        run.created_at.CopyFrom(e.at)
+        if not run.forked_from:  # a fork's copy of the source's creation keeps its time
+            run.created_at.CopyFrom(e.at)
     elif isinstance(e, audit_pb2.OperationForked):
         run.forked_from = e.source_operation
         run.forked_at_seq = e.source_seq
+        run.created_at.CopyFrom(e.at)
     elif isinstance(e, ev.OperationStateChanged):
         run.state = e.to_state
         if e.to_state == S.RUNNING and not run.HasField("start_time"):

@@ -58,9 +58,11 @@ async def moment(store: Recorder, name: str, seq: int) -> Moment:
     seq = seq or head
     if seq > head:
         raise SeqOutOfRangeError(f"seq {seq} is beyond the log head {head}")
-    if seq < records[0].seq:
+    # The run exists from its first state change (ACCEPTED) on, not from its first event.
+    begins = next((r.seq for r in records if r.type == "OperationStateChanged"), records[-1].seq)
+    if seq < begins:
         raise SeqOutOfRangeError(
-            f"run {name} begins at seq {records[0].seq}; it did not exist at seq {seq}"
+            f"run {name} begins at seq {begins}; it did not exist at seq {seq}"
         )
     prefix = [r for r in records if r.seq <= seq]
     return Moment(name, seq, fold([codec.decode(r) for r in prefix]), prefix)

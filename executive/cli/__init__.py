@@ -12,10 +12,10 @@ from types import ModuleType
 
 import grpc
 
-from executive.cli import log, ops, run, serve
+from executive.cli import controls, log, ops, run, serve
 from executive.cli._common import errors
 
-COMMANDS: list[ModuleType] = [serve, run, ops, log]
+COMMANDS: list[ModuleType] = [serve, run, ops, controls, log]
 
 
 def build_parser() -> argparse.ArgumentParser:

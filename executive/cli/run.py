@@ -3,17 +3,23 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from collections import Counter
 from pathlib import Path
 
-from executive_pb.intrinsic.executive import behavior_tree_pb2, run_metadata_pb2
+from executive_pb.intrinsic.executive import (
+    behavior_tree_pb2,
+    executive_execution_mode_pb2,
+    run_metadata_pb2,
+)
+from executive_pb.intrinsic.executive import executive_service_pb2 as pb
 from executive_pb.intrinsic.status import extended_status_pb2
 from google.longrunning import operations_pb2
 from rich.live import Live
 from rich.table import Table
 
 from bt.model import TreeIndex
-from executive.cli._common import DEFAULT_DB, console
+from executive.cli._common import DEFAULT_DB, console, describe_stop
 from executive.client import STOPPED, ExecutiveClient, metadata_of, read_tree, state_of
 from executive.runtime import EmbeddedExecutive, ServeConfig
 
@@ -27,6 +33,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--server", help="HOST:PORT of a running executive (default: embedded)")
     p.add_argument("--db", default=DEFAULT_DB, help="log of the embedded executive")
     p.add_argument("--timeout", type=float, default=600.0, help="seconds to wait")
+    p.add_argument(
+        "--step-wise",
+        action="store_true",
+        help="suspend after every node; on a terminal you step interactively, otherwise the run "
+        "stops at the first suspension (continue with `executive ops step|next|continue`)",
+    )
     p.set_defaults(handler=cmd_run)
 
 
@@ -73,26 +85,58 @@ def _outcome(op: operations_pb2.Operation) -> int:
     return 1 if state != S.SUSPENDED else 0
 
 
-def _run_on(address: str, tree: behavior_tree_pb2.BehaviorTree, timeout: float) -> int:
+def _run_on(
+    address: str, tree: behavior_tree_pb2.BehaviorTree, timeout: float, step_wise: bool = False
+) -> int:
     with ExecutiveClient(address) as client:
         for existing in client.list():
             if state_of(existing) in STOPPED or state_of(existing) == S.ACCEPTED:
                 console.print(f"deleting the previous operation {existing.name}")
                 client.delete(existing.name)
         op = client.create(tree)
-        client.start(op.name)
-        with Live(_progress(op), console=console, transient=True, refresh_per_second=8) as live:
-            op = client.wait_stopped(
-                op.name, timeout=timeout, on_poll=lambda o: live.update(_progress(o))
+        mode = executive_execution_mode_pb2.EXECUTION_MODE_STEP_WISE if step_wise else 0
+        client.start(op.name, execution_mode=mode)
+        while True:
+            op = _wait_with_progress(client, op.name, timeout)
+            if not (step_wise and state_of(op) == S.SUSPENDED and sys.stdin.isatty()):
+                break
+            describe_stop(op)
+            answer = console.input(
+                "[bold]s[/]tep, [bold]n[/]ext, [bold]c[/]ontinue, [bold]q[/]uit? "
             )
+            choice = answer.strip().lower()[:1] or "s"
+            if choice == "q":
+                break
+            client.resume(op.name, _RESUME.get(choice, Resume.STEP))
+        if state_of(op) == S.SUSPENDED:
+            describe_stop(op)
         return _outcome(op)
+
+
+_RESUME = {
+    "s": pb.ResumeOperationRequest.STEP,
+    "n": pb.ResumeOperationRequest.NEXT,
+    "c": pb.ResumeOperationRequest.CONTINUE,
+}
+Resume = pb.ResumeOperationRequest
+
+
+def _wait_with_progress(
+    client: ExecutiveClient, name: str, timeout: float
+) -> operations_pb2.Operation:
+    with Live(
+        _progress(client.get(name)), console=console, transient=True, refresh_per_second=8
+    ) as live:
+        return client.wait_stopped(
+            name, timeout=timeout, on_poll=lambda o: live.update(_progress(o))
+        )
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     tree = read_tree(args.tree)
     if args.server:
-        return _run_on(args.server, tree, args.timeout)
+        return _run_on(args.server, tree, args.timeout, args.step_wise)
     config = ServeConfig(db=Path(args.db), listen="127.0.0.1:0")
     with EmbeddedExecutive(config) as embedded:
         console.print(f"embedded executive on {embedded.address}, log {args.db}")
-        return _run_on(embedded.address, tree, args.timeout)
+        return _run_on(embedded.address, tree, args.timeout, args.step_wise)

@@ -161,24 +161,36 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
         )
         return empty_pb2.Empty()
 
-    async def _control(self, name: str, command: str, request: object,
-                       context: grpc.aio.ServicerContext, decide: object) -> Operation:
+    async def _control(
+        self,
+        name: str,
+        command: str,
+        request: object,
+        context: grpc.aio.ServicerContext,
+        decide: object,
+    ) -> Operation:
         return await self.app.command(name, command, request, actor_of(context), decide)  # type: ignore[arg-type]
 
     @translate_errors
     async def ForceAbandonOperation(
         self, request: pb.ForceAbandonOperationRequest, context: grpc.aio.ServicerContext
     ) -> empty_pb2.Empty:
-        await self._control(request.name, "ForceAbandonOperation", request, context,
-                            controls.decide_force_abandon)
+        await self._control(
+            request.name, "ForceAbandonOperation", request, context, controls.decide_force_abandon
+        )
         return empty_pb2.Empty()
 
     @translate_errors
     async def CreateBreakpoint(
         self, request: pb.CreateBreakpointRequest, context: grpc.aio.ServicerContext
     ) -> behavior_tree_pb2.BehaviorTree.Breakpoint:
-        await self._control(request.name, "CreateBreakpoint", request, context,
-                            controls.decide_create_breakpoint(request.breakpoint))
+        await self._control(
+            request.name,
+            "CreateBreakpoint",
+            request,
+            context,
+            controls.decide_create_breakpoint(request.breakpoint),
+        )
         return request.breakpoint
 
     @translate_errors
@@ -186,16 +198,26 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
         self, request: pb.DeleteBreakpointRequest, context: grpc.aio.ServicerContext
     ) -> empty_pb2.Empty:
         bp = request.breakpoint
-        await self._control(request.name, "DeleteBreakpoint", request, context,
-                            controls.decide_delete_breakpoint(bp.tree_id, bp.node_id))
+        await self._control(
+            request.name,
+            "DeleteBreakpoint",
+            request,
+            context,
+            controls.decide_delete_breakpoint(bp.tree_id, bp.node_id),
+        )
         return empty_pb2.Empty()
 
     @translate_errors
     async def DeleteAllBreakpoints(
         self, request: pb.DeleteAllBreakpointsRequest, context: grpc.aio.ServicerContext
     ) -> empty_pb2.Empty:
-        await self._control(request.name, "DeleteAllBreakpoints", request, context,
-                            controls.decide_delete_all_breakpoints)
+        await self._control(
+            request.name,
+            "DeleteAllBreakpoints",
+            request,
+            context,
+            controls.decide_delete_all_breakpoints,
+        )
         return empty_pb2.Empty()
 
     @translate_errors
@@ -210,7 +232,12 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
         self, request: pb.SetNodeExecutionSettingsRequest, context: grpc.aio.ServicerContext
     ) -> pb.SetNodeExecutionSettingsResponse:
         await self._control(
-            request.name, "SetNodeExecutionSettings", request, context,
-            controls.decide_execution_settings(request.tree_id, request.node_id,
-                                               request.execution_settings))
+            request.name,
+            "SetNodeExecutionSettings",
+            request,
+            context,
+            controls.decide_execution_settings(
+                request.tree_id, request.node_id, request.execution_settings
+            ),
+        )
         return pb.SetNodeExecutionSettingsResponse()

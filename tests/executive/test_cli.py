@@ -101,3 +101,104 @@ def test_serve_and_drive_it_with_ops(tmp_path: Path) -> None:
         server.terminate()
         assert server.wait(timeout=20) == 0  # SIGTERM stops it gracefully
         server.stdout.close()  # type: ignore[union-attr]
+
+
+STEPPED_TREE = """
+name: "stepped"
+root { name: "s" sequence {
+  children { name: "a" task { call_behavior { skill_id: "executive.noop" } } }
+  children { name: "inner" sequence {
+    children { name: "b1" task { call_behavior { skill_id: "executive.noop" } } }
+    children { name: "b2" task { call_behavior { skill_id: "executive.noop" } } } } }
+  children { name: "c" task { call_behavior { skill_id: "executive.noop" } } }
+  children { name: "d" task { call_behavior { skill_id: "executive.fail" parameters {
+    [type.googleapis.com/google.protobuf.StringValue] { value: "d ran" } } } } } } }
+"""
+
+STUBBORN_TREE = """
+name: "stuck"
+root { name: "stuck" task { call_behavior { skill_id: "executive.test.stubborn" parameters {
+  [type.googleapis.com/google.protobuf.Duration] { seconds: 3600 } } } } }
+"""
+
+
+def _serve(tmp_path: Path, *extra: str) -> tuple[subprocess.Popen[str], str]:
+    address = f"127.0.0.1:{_free_port()}"
+    server = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "executive.cli",
+            "serve",
+            "--db",
+            str(tmp_path / "s.db"),
+            "--listen",
+            address,
+            *extra,
+        ],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    assert "serving on" in server.stdout.readline()  # type: ignore[union-attr]
+    return server, address
+
+
+def _stop(server: subprocess.Popen[str]) -> None:
+    server.terminate()
+    assert server.wait(timeout=20) == 0
+    server.stdout.close()  # type: ignore[union-attr]
+
+
+def test_step_wise_breakpoints_and_disabled_nodes_from_the_cli(tmp_path: Path) -> None:
+    (tmp_path / "stepped.textproto").write_text(STEPPED_TREE)
+    server, address = _serve(tmp_path)
+    try:
+
+        def cli(*args: str) -> subprocess.CompletedProcess[str]:
+            out = executive(*args, "--server", address, cwd=tmp_path)
+            assert out.returncode == 0, out.stdout + out.stderr
+            return out
+
+        # Not on a terminal, a step-wise run stops at the first suspension and says where.
+        run = cli("run", "stepped.textproto", "--step-wise")
+        assert "SUSPENDED at a" in run.stdout, run.stdout
+        assert "SUSPENDED at inner" in cli("ops", "next").stdout
+        cli("nodes", "disable", "d")
+        assert "DISABLED" in cli("nodes", "ls").stdout
+        cli("breakpoints", "add", "c", "--after")
+        assert "AFTER" in cli("breakpoints", "ls").stdout
+        assert "SUSPENDED at c" in cli("ops", "step").stdout
+        cli("breakpoints", "rm", "c")
+        assert "AFTER" not in cli("breakpoints", "ls").stdout
+        assert "SUCCEEDED" in cli("ops", "continue").stdout  # d was disabled: skipped
+        cli("ops", "reset")
+        cli("nodes", "enable", "d")
+        cli("breakpoints", "add", "b2")
+        assert "BEFORE" in cli("breakpoints", "ls").stdout
+        cli("breakpoints", "rm", "all")
+        assert "BEFORE" not in cli("breakpoints", "ls").stdout
+        missing = executive("nodes", "disable", "zz", "--server", address, cwd=tmp_path)
+        assert missing.returncode != 0 and "no node named 'zz'" in missing.stderr
+        bad = executive("ops", "step", "--server", address, cwd=tmp_path)
+        assert bad.returncode == 2 and "FAILED_PRECONDITION" in bad.stderr
+    finally:
+        _stop(server)
+
+
+def test_abandon_a_stuck_skill_from_the_cli(tmp_path: Path) -> None:
+    from executive.client import ExecutiveClient, read_tree
+
+    (tmp_path / "stuck.textproto").write_text(STUBBORN_TREE)
+    server, address = _serve(tmp_path, "--test-skills")
+    try:
+        with ExecutiveClient(address) as client:
+            op = client.create(read_tree(tmp_path / "stuck.textproto"))
+            client.start(op.name)
+        early = executive("ops", "abandon", "--server", address, cwd=tmp_path)
+        assert early.returncode == 2 and "FAILED_PRECONDITION" in early.stderr
+        assert "CANCELING" in executive("ops", "cancel", "--server", address, cwd=tmp_path).stdout
+        abandon = executive("ops", "abandon", "--server", address, cwd=tmp_path)
+        assert abandon.returncode == 0 and "FAILED" in abandon.stdout, abandon.stderr
+    finally:
+        _stop(server)
