@@ -23,7 +23,7 @@ from google.protobuf.message import Message
 
 from bt.engine import resume_events
 from bt.model import TreeIndex
-from bt.state import ENGINE_EVENT_TYPES, TreeState, apply
+from bt.state import ENGINE_EVENT_TYPES, TERMINAL_NODE_STATES, TreeState, apply
 from executive import lifecycle
 from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
 
@@ -65,6 +65,8 @@ class OperationState:
     deleted: bool = False
     # Why the operation is suspending or suspended, naming the node where one caused it.
     suspension: ExtendedStatus | None = None
+    # Calls in flight when the executive restarted; nothing runs them until a resume.
+    orphaned_calls: set[str] = field(default_factory=set)
     history: list[int] = field(default_factory=list)  # every state the stream recorded
 
     @property
@@ -146,6 +148,7 @@ def _add_running_time(s: OperationState, until: timestamp_pb2.Timestamp) -> None
 
 
 def _resumed(s: OperationState, e: ev.OperationResumed) -> None:
+    s.orphaned_calls = set()  # the resume runs them again
     s.execution_mode = e.execution_mode
     s.run.step_over = None
     s.run.step_over_pending = e.step_over and not e.step_over_tree_id
@@ -156,6 +159,21 @@ def _resumed(s: OperationState, e: ev.OperationResumed) -> None:
 def _decorators_changed(s: OperationState, e: ev.NodeDecoratorsChanged) -> None:
     assert s.index is not None
     s.index.info((e.tree_id, e.node_id)).node.decorators.CopyFrom(e.decorators)
+
+
+def _recovered(s: OperationState, e: ev.OperationRecovered) -> None:
+    # Finished nodes keep the state the log gave them; the view marks them recovered.
+    for rt in s.run.nodes.values():
+        if rt.state in TERMINAL_NODE_STATES:
+            rt.recovered = True
+    notice = _suspension(e.reason)
+    for call in e.interrupted:
+        what = "runs again on resume" if call.repeatable else "is not repeatable: its node fails"
+        item = _suspension(f"interrupted: {call.skill_id} ({what})", (call.tree_id, call.node_id))
+        item.title = item.title.removeprefix("suspended: ")
+        notice.context.append(item)
+    s.suspension = notice
+    s.orphaned_calls = {c.call_id for c in e.interrupted if c.repeatable}
 
 
 def _reset(s: OperationState, e: ev.OperationReset) -> None:
@@ -181,6 +199,7 @@ _EVOLVERS = {
     ev.OperationStateChanged: _state_changed,
     ev.OperationResumed: _resumed,
     ev.OperationReset: _reset,
+    ev.OperationRecovered: _recovered,
     ev.NodeDecoratorsChanged: _decorators_changed,
     ev.OperationDeleted: _deleted,
 }
@@ -336,7 +355,15 @@ def _step_outside_step_wise(s: OperationState, mode: int) -> None:
 def decide_cancel(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Message]:
     require(s, "CancelOperation")
     before = resume_events(s.run, at) if s.state == S.SUSPENDED else []
-    return [*before, transition(s, S.CANCELING, at, reason="CancelOperation")]
+    # Calls interrupted by a restart have no skill running to stop: they end canceled here.
+    orphans = [
+        ev.SkillCallFinished(
+            call_id=c.call_id, outcome=ev.SkillCallFinished.OUTCOME_CANCELED, at=at
+        )
+        for c in s.run.calls_in_flight()
+        if c.call_id in s.orphaned_calls
+    ]
+    return [*before, *orphans, transition(s, S.CANCELING, at, reason="CancelOperation")]
 
 
 def decide_reset(

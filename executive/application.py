@@ -13,7 +13,11 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from executive_pb.executive.v1 import events_pb2 as ev
-from executive_pb.intrinsic.executive import behavior_tree_pb2, run_metadata_pb2
+from executive_pb.intrinsic.executive import (
+    behavior_tree_pb2,
+    executive_service_pb2,
+    run_metadata_pb2,
+)
 from google.protobuf import timestamp_pb2
 from google.protobuf.message import Message
 
@@ -29,6 +33,7 @@ from executive.errors import (
     PreconditionError,
 )
 from executive.operation import Decide, Operation
+from executive.recovery import RecoveryPolicy
 from executive.snapshots import SnapshotBook
 from skills import SkillRegistry
 
@@ -64,6 +69,11 @@ class Actor:
 @dataclass(frozen=True)
 class ExecutiveConfig:
     max_operations: int = 1
+    on_recovery: RecoveryPolicy = RecoveryPolicy.SUSPEND
+
+
+# Commands the executive gives itself (the recovery policy) are recorded with this actor.
+SYSTEM = Actor(peer="executive", metadata={"reason": "recovery policy"})
 
 
 class Executive:
@@ -100,8 +110,18 @@ class Executive:
             if state.exists:
                 op = self._operation(state)
                 self._operations[state.name] = op
-                await op.recover()
+                interrupted = await op.recover(self.config.on_recovery)
+                if interrupted and self.config.on_recovery == RecoveryPolicy.RESUME:
+                    await self._resume_recovered(op)
         await self.snapshots.load()
+
+    async def _resume_recovered(self, op: Operation) -> None:
+        request = executive_service_pb2.ResumeOperationRequest(name=op.name)
+        await op.execute(
+            lambda s, now: aggregate.decide_resume(s, request, now),
+            SYSTEM.record("ResumeOperation", request),
+        )
+        op.resume_interrupted_calls()
 
     async def close(self) -> None:
         await asyncio.gather(*(op.close() for op in self._operations.values()))

@@ -30,6 +30,7 @@ from executive import codec
 from executive.aggregate import OperationState, evolve, observe, stream_name, transition
 from executive.controls import abandon_status
 from executive.errors import ExecutiveError
+from executive.recovery import RecoveryPolicy, recovery_events
 from executive.views import run_metadata
 from skills import SkillCanceled, SkillContext, SkillError, SkillRegistry, skill_status
 
@@ -130,15 +131,19 @@ class Operation:
             record.operation_name = self.name
             await self._commit([record], applied=False)
 
-    async def recover(self) -> None:
-        """Settle an operation the log shows mid-run (see `executive.recovery`)."""
-        from executive.recovery import recovery_events
+    async def recover(self, policy: RecoveryPolicy = RecoveryPolicy.SUSPEND) -> bool:
+        """Settle an operation the log shows mid-run (see `executive.recovery`); true if it
+        was interrupted."""
+
+        def repeatable(skill_id: str) -> bool:
+            return skill_id not in self._skills or self._skills.get(skill_id).safely_repeatable
 
         async with self._lock:
-            events = recovery_events(self.state, self._clock())
+            events = recovery_events(self.state, self._clock(), policy, repeatable)
             if events:
                 await self._commit(events, applied=False)
             await self._advance_locked()
+        return any(isinstance(e, ev.OperationRecovered) for e in events)
 
     async def advance(self) -> None:
         """Let the engine move the tree on as far as it can, committing each step."""

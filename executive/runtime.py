@@ -15,6 +15,7 @@ import grpc
 
 from eventstore import open_sqlite
 from executive.application import Executive, ExecutiveConfig
+from executive.recovery import RecoveryPolicy
 from executive.service.server import build_server
 from skills import SkillRegistry, builtin_skills
 
@@ -27,6 +28,7 @@ class ServeConfig:
     listen: str = "127.0.0.1:50051"
     max_operations: int = 1
     test_skills: bool = False  # also register the misbehaving skills of skills.testing
+    on_recovery: RecoveryPolicy = RecoveryPolicy.SUSPEND
 
 
 def default_skills(*, test_skills: bool = False) -> SkillRegistry:
@@ -61,7 +63,9 @@ async def start_executive(
         app = Executive(
             store,
             skills or default_skills(test_skills=config.test_skills),
-            config=ExecutiveConfig(max_operations=config.max_operations),
+            config=ExecutiveConfig(
+                max_operations=config.max_operations, on_recovery=config.on_recovery
+            ),
         )
         await app.start()
         server, port = await build_server(app, config.listen)

@@ -10,6 +10,7 @@ from executive_pb.intrinsic.executive import behavior_tree_pb2
 from google.protobuf import duration_pb2, text_format, wrappers_pb2
 
 from executive.client import ExecutiveClient
+from executive.recovery import RecoveryPolicy
 from executive.runtime import EmbeddedExecutive, ServeConfig
 
 BehaviorTree = behavior_tree_pb2.BehaviorTree
@@ -19,15 +20,21 @@ class Cell:
     """A running executive and a client for it; `restart()` kills nothing but the process
     state: it stops the server and starts a new one on the same log."""
 
-    def __init__(self, db: Path, max_operations: int = 1) -> None:
+    def __init__(self, db: Path, max_operations: int = 1, on_recovery: str = "suspend") -> None:
         self.db = db
         self.max_operations = max_operations
+        self.on_recovery = on_recovery
         self.embedded = EmbeddedExecutive(self._config()).start()
         self.client = ExecutiveClient(self.embedded.address)
 
     def _config(self) -> ServeConfig:
-        return ServeConfig(db=self.db, listen="127.0.0.1:0", max_operations=self.max_operations,
-                           test_skills=True)
+        return ServeConfig(
+            db=self.db,
+            listen="127.0.0.1:0",
+            max_operations=self.max_operations,
+            test_skills=True,
+            on_recovery=RecoveryPolicy(self.on_recovery),
+        )
 
     @property
     def app(self):  # the application inside the server, for white-box checks

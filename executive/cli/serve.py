@@ -7,6 +7,7 @@ import asyncio
 from pathlib import Path
 
 from executive.cli._common import DEFAULT_DB, DEFAULT_LISTEN
+from executive.recovery import RecoveryPolicy
 from executive.runtime import ServeConfig, serve
 
 
@@ -25,6 +26,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="also offer the misbehaving skills of skills.testing (for tests and demos)",
     )
+    p.add_argument(
+        "--on-recovery",
+        choices=[policy.value for policy in RecoveryPolicy],
+        default=RecoveryPolicy.SUSPEND.value,
+        help="what happens to a run the executive finds interrupted when it starts (default "
+        "%(default)s: a robot never moves after a crash until an operator resumes it)",
+    )
     p.set_defaults(handler=cmd_serve)
 
 
@@ -34,6 +42,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
         listen=args.listen,
         max_operations=args.max_operations,
         test_skills=args.test_skills,
+        on_recovery=RecoveryPolicy(args.on_recovery),
     )
     asyncio.run(serve(config))
     return 0

@@ -35,7 +35,7 @@ def _nodes(op):
 
 
 def test_restart_mid_run_suspends_and_resume_finishes(cell: Cell) -> None:
-    text = f'root {{ sequence {{ children {wait(0.01, "quick")} children {wait(5, "slow")} }} }}'
+    text = f"root {{ sequence {{ children {wait(0.01, 'quick')} children {wait(5, 'slow')} }} }}"
     op = cell.client.create(tree(text))
     cell.client.start(op.name)
     cell.client.wait_for(op.name, _running)
@@ -59,7 +59,7 @@ def test_restart_mid_run_suspends_and_resume_finishes(cell: Cell) -> None:
 
 
 def test_restart_while_canceling_ends_canceled(cell: Cell) -> None:
-    op = cell.client.create(tree(f'root {{ sequence {{ children {wait(5, "slow")} }} }}'))
+    op = cell.client.create(tree(f"root {{ sequence {{ children {wait(5, 'slow')} }} }}"))
     cell.client.start(op.name)
     cell.client.wait_for(op.name, _running)
     # Cancel, and restart before the skill reports back: freeze the skill's cancellation by

@@ -313,6 +313,33 @@ class SuspendRequested(_message.Message):
     kind: SuspendRequested.Kind
     def __init__(self, tree_id: _Optional[str] = ..., node_id: _Optional[int] = ..., reason: _Optional[str] = ..., kind: _Optional[_Union[SuspendRequested.Kind, str]] = ...) -> None: ...
 
+class OperationRecovered(_message.Message):
+    __slots__ = ("from_state", "interrupted", "policy", "reason", "at")
+    class InterruptedCall(_message.Message):
+        __slots__ = ("call_id", "tree_id", "node_id", "skill_id", "repeatable")
+        CALL_ID_FIELD_NUMBER: _ClassVar[int]
+        TREE_ID_FIELD_NUMBER: _ClassVar[int]
+        NODE_ID_FIELD_NUMBER: _ClassVar[int]
+        SKILL_ID_FIELD_NUMBER: _ClassVar[int]
+        REPEATABLE_FIELD_NUMBER: _ClassVar[int]
+        call_id: str
+        tree_id: str
+        node_id: int
+        skill_id: str
+        repeatable: bool
+        def __init__(self, call_id: _Optional[str] = ..., tree_id: _Optional[str] = ..., node_id: _Optional[int] = ..., skill_id: _Optional[str] = ..., repeatable: _Optional[bool] = ...) -> None: ...
+    FROM_STATE_FIELD_NUMBER: _ClassVar[int]
+    INTERRUPTED_FIELD_NUMBER: _ClassVar[int]
+    POLICY_FIELD_NUMBER: _ClassVar[int]
+    REASON_FIELD_NUMBER: _ClassVar[int]
+    AT_FIELD_NUMBER: _ClassVar[int]
+    from_state: _run_metadata_pb2.RunMetadata.State
+    interrupted: _containers.RepeatedCompositeFieldContainer[OperationRecovered.InterruptedCall]
+    policy: str
+    reason: str
+    at: _timestamp_pb2.Timestamp
+    def __init__(self, from_state: _Optional[_Union[_run_metadata_pb2.RunMetadata.State, str]] = ..., interrupted: _Optional[_Iterable[_Union[OperationRecovered.InterruptedCall, _Mapping]]] = ..., policy: _Optional[str] = ..., reason: _Optional[str] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
+
 class StepOverStarted(_message.Message):
     __slots__ = ("tree_id", "node_id")
     TREE_ID_FIELD_NUMBER: _ClassVar[int]

@@ -1,0 +1,175 @@
+"""Recovery after a restart mid-run: the recovery event, the policies, finished nodes kept and
+marked recovered, counters and blackboard restored, non-repeatable skills never run twice."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from executive_pb.executive.v1 import events_pb2 as ev
+
+from bt import status as st
+from executive.client import metadata_of, state_of
+from tests.conftest import Cell, log, task, tree, wait
+from tests.executive.test_operator_controls import assert_legal_walk, stream_events
+from tests.trees import (
+    TIMEOUT,
+    S,
+    blackboard,
+    data,
+    error_status,
+    loop,
+    node,
+    par,
+    root,
+    seq,
+    state,
+)
+
+
+def _started_nodes(cell: Cell, name: str) -> list[int]:
+    return [e.node_id for e in stream_events(cell, name) if isinstance(e, ev.SkillCallStarted)]
+
+
+def _until_running(cell: Cell, name: str, node_name: str) -> None:
+    cell.client.wait_for(name, lambda o: state(metadata_of(o), node_name) == "RUNNING")
+
+
+def test_interrupted_run_is_suspended_naming_the_nodes_and_resumes_without_rerunning(
+    cell: Cell,
+) -> None:
+    text = root(seq(log("one", name="first", into="a"), wait(30, name="slow"), name="s"))
+    op = cell.client.create(tree(text))
+    cell.client.start(op.name)
+    _until_running(cell, op.name, "slow")
+    cell.restart()
+    md = metadata_of(cell.client.get(op.name))
+    assert md.operation_state == S.SUSPENDED
+    assert "restarted while RUNNING" in md.diagnostics.title
+    [item] = md.diagnostics.context
+    assert item.related_to.behavior_tree_node.node_id == node(md, "slow").id
+    assert "runs again on resume" in item.title
+    assert node(md, "first").recovered and not node(md, "slow").recovered
+    assert state(md, "slow") == "SUSPENDED"
+    [recovered] = [e for e in stream_events(cell, op.name) if isinstance(e, ev.OperationRecovered)]
+    assert recovered.from_state == S.RUNNING and recovered.policy == "suspend"
+    # Shorten nothing: the interrupted wait runs again from the start, the finished log does not.
+    cell.client.cancel(op.name)
+    cell.client.wait_for(op.name, lambda o: o.done, timeout=TIMEOUT)
+    assert _started_nodes(cell, op.name).count(node(md, "first").id) == 1
+    assert_legal_walk(cell, op.name)
+
+
+def test_loop_counter_and_blackboard_are_restored(cell: Cell) -> None:
+    body = seq(data("seen", "seen + [i]", name="record"), wait(0.15, name="pause"), name="body")
+    text = root(seq(data("seen", "[]", name="init"), loop(body, max_times=4), name="s"))
+    op = cell.client.create(tree(text))
+    cell.client.start(op.name)
+    # Interrupt in the third iteration.
+    cell.client.wait_for(
+        op.name, lambda o: node(metadata_of(o), "loop").loop.num_times >= 2, timeout=TIMEOUT
+    )
+    cell.restart()
+    md = metadata_of(cell.client.get(op.name))
+    assert md.operation_state == S.SUSPENDED
+    assert node(md, "loop").loop.num_times >= 2
+    cell.client.resume(op.name)
+    done = cell.client.wait_for(op.name, lambda o: o.done, timeout=TIMEOUT)
+    assert state_of(done) == S.SUCCEEDED
+    assert blackboard(cell, done)["seen"] == [0, 1, 2, 3]  # same as an uninterrupted run
+
+
+def test_resume_policy_resumes_by_itself_and_records_it(tmp_path: Path) -> None:
+    cell = Cell(tmp_path / "x.db", on_recovery="resume")
+    try:
+        op = cell.client.create(tree(root(seq(wait(0.3, name="slow"), log("x", name="after")))))
+        cell.client.start(op.name)
+        _until_running(cell, op.name, "slow")
+        cell.restart()
+        done = cell.client.wait_for(op.name, lambda o: o.done, timeout=TIMEOUT)
+        assert state_of(done) == S.SUCCEEDED
+        resumes = [
+            e
+            for e in stream_events(cell, op.name)
+            if isinstance(e, ev.CommandRecorded) and e.command == "ResumeOperation"
+        ]
+        assert [(r.actor.peer, r.accepted) for r in resumes] == [("executive", True)]
+        walk = assert_legal_walk(cell, op.name)
+        assert S.SUSPENDED in walk
+    finally:
+        cell.close()
+
+
+def test_fail_policy_fails_the_interrupted_run(tmp_path: Path) -> None:
+    cell = Cell(tmp_path / "x.db", on_recovery="fail")
+    try:
+        op = cell.client.create(tree(root(seq(wait(30, name="slow"), name="s"))))
+        cell.client.start(op.name)
+        _until_running(cell, op.name, "slow")
+        cell.restart()
+        done = cell.client.get(op.name)
+        assert done.done and state_of(done) == S.FAILED
+        assert "recovery policy: fail" in done.error.message
+        assert_legal_walk(cell, op.name)
+    finally:
+        cell.close()
+
+
+STUBBORN = task(
+    "executive.test.stubborn",
+    name="once",
+    params="[type.googleapis.com/google.protobuf.Duration] { seconds: 30 }",
+)
+
+
+def test_a_skill_that_is_not_repeatable_fails_instead_of_running_twice(cell: Cell) -> None:
+    op = cell.client.create(tree(root(par(STUBBORN, wait(30, name="other"), name="p"))))
+    cell.client.start(op.name)
+    _until_running(cell, op.name, "once")
+    cell.restart()
+    md = metadata_of(cell.client.get(op.name))
+    assert md.operation_state == S.SUSPENDED
+    titles = {c.related_to.behavior_tree_node.node_id: c.title for c in md.diagnostics.context}
+    assert "not repeatable" in titles[node(md, "once").id]
+    assert "runs again" in titles[node(md, "other").id]
+    cell.client.resume(op.name)
+    done = cell.client.wait_for(op.name, lambda o: o.done, timeout=TIMEOUT)
+    assert state_of(done) == S.FAILED
+    md = metadata_of(done)
+    assert state(md, "once") == "FAILED"
+    assert _started_nodes(cell, op.name).count(node(md, "once").id) == 1
+    assert "not safely repeatable" in error_status(done).title
+    failed = [
+        e
+        for e in stream_events(cell, op.name)
+        if isinstance(e, ev.SkillCallFinished) and e.status.status_code.code == st.NOT_REPEATABLE
+    ]
+    assert len(failed) == 1
+
+
+@pytest.mark.parametrize("restarts", [1, 2])
+def test_many_interrupted_operations_recover_at_once(tmp_path: Path, restarts: int) -> None:
+    cell = Cell(tmp_path / "x.db", max_operations=12)
+    try:
+        names = []
+        for i in range(12):
+            op = cell.client.create(
+                tree(root(seq(log(f"n{i}", name="a", into="k"), wait(30, name="slow"), name="s")))
+            )
+            cell.client.start(op.name)
+            names.append(op.name)
+        for name in names:
+            _until_running(cell, name, "slow")
+        for _ in range(restarts):
+            cell.restart()
+        for i, name in enumerate(names):
+            md = metadata_of(cell.client.get(name))
+            assert md.operation_state == S.SUSPENDED
+            recovered = [
+                e for e in stream_events(cell, name) if isinstance(e, ev.OperationRecovered)
+            ]
+            assert len(recovered) == 1  # a second restart finds it at rest
+            assert blackboard(cell, cell.client.get(name))["k"] == f"n{i}"
+            assert_legal_walk(cell, name)
+    finally:
+        cell.close()
