@@ -129,6 +129,8 @@ class TreeState:
 def _node_state_changed(state: TreeState, index: TreeIndex, e: ev.NodeStateChanged) -> None:
     rt = state.nodes[(e.tree_id, e.node_id)]
     rt.state = e.to_state
+    if e.recovered:
+        rt.recovered = True
     if e.to_state == NodeState.FAILED:
         rt.failure_reason = e.failure_reason
         rt.status = ExtendedStatus()

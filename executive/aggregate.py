@@ -22,6 +22,7 @@ from google.protobuf import any_pb2, duration_pb2, timestamp_pb2
 from google.protobuf.message import Message
 
 from bt.engine import resume_events
+from bt.fast_forward import FastForwardError, fast_forward_events
 from bt.model import TreeIndex
 from bt.state import ENGINE_EVENT_TYPES, TERMINAL_NODE_STATES, TreeState, apply
 from executive import lifecycle
@@ -276,7 +277,31 @@ def decide_start(
     if req.HasField("start_tree_id"):
         started.start_tree_id = req.start_tree_id
         started.start_node_id = req.start_node_id
-    return [started, transition(s, S.PREPARING, at)]
+    started.recovery_nodes.extend(req.recovery_nodes)
+    if not req.recovery_nodes:
+        return [started, transition(s, S.PREPARING, at)]
+    assert s.index is not None
+    targets = [_recovery_node(s, ref) for ref in req.recovery_nodes]
+    try:
+        skipped = fast_forward_events(s.index, s.run, s.root, targets, at)
+    except FastForwardError as exc:
+        raise InvalidRequestError(f"recovery_nodes: {exc}") from exc
+    return [started, transition(s, S.PREPARING, at), *skipped]
+
+
+def _recovery_node(s: OperationState, ref: BehaviorTree.NodeIdentifier) -> tuple[str, int]:
+    assert s.index is not None
+    key = (ref.tree_id, ref.node_id)
+    if key not in s.index.nodes:
+        raise InvalidRequestError(
+            f"recovery_nodes: operation {s.name} has no node {ref.tree_id}:{ref.node_id}"
+        )
+    if ref.HasField("node_within_task_node"):
+        raise InvalidRequestError(
+            f"recovery_nodes: node {ref.tree_id}:{ref.node_id} sets node_within_task_node, but "
+            "no task node of this executive calls a tree"
+        )
+    return key
 
 
 def _check_start_options(
@@ -299,11 +324,8 @@ def _check_start_options(
             "recovery_nodes cannot be combined with start_tree_id/start_node_id or an "
             "execution_mode"
         )
-    if req.recovery_nodes:
-        raise InvalidRequestError(
-            "recovery_nodes are not supported yet (crash recovery is not "
-            "implemented in this version)"
-        )
+    for ref in req.recovery_nodes:
+        _recovery_node(s, ref)
     if req.HasField("parameters"):
         raise InvalidRequestError(
             "parameters: parameterised trees are not supported; the tree takes no parameters"

@@ -5,8 +5,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import grpc
 import pytest
 from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import behavior_tree_pb2
 
 from bt import status as st
 from executive.client import metadata_of, state_of
@@ -16,8 +18,11 @@ from tests.trees import (
     TIMEOUT,
     S,
     blackboard,
+    branch,
+    cel,
     data,
     error_status,
+    fallback,
     loop,
     node,
     par,
@@ -25,6 +30,10 @@ from tests.trees import (
     seq,
     state,
 )
+
+BehaviorTree = behavior_tree_pb2.BehaviorTree
+NOOP_A = '{ name: "a" task { call_behavior { skill_id: "executive.noop" } } }'
+NOOP_B = '{ name: "b" task { call_behavior { skill_id: "executive.noop" } } }'
 
 
 def _started_nodes(cell: Cell, name: str) -> list[int]:
@@ -173,3 +182,90 @@ def test_many_interrupted_operations_recover_at_once(tmp_path: Path, restarts: i
             assert_legal_walk(cell, name)
     finally:
         cell.close()
+
+
+# --- StartOperationRequest.recovery_nodes: fast-forward ---
+
+
+def _ref(md, name: str) -> BehaviorTree.NodeIdentifier:  # type: ignore[no-untyped-def]
+    n = node(md, name)
+    tree_id = md.behavior_tree.tree_id
+    return BehaviorTree.NodeIdentifier(tree_id=tree_id, node_id=n.id)
+
+
+def test_recovery_nodes_fast_forward_a_sequence(cell: Cell) -> None:
+    text = root(
+        seq(
+            log("a", name="a", into="a"),
+            log("b", name="b", into="b"),
+            log("c", name="c", into="c"),
+            name="s",
+        )
+    )
+    op = cell.client.create(tree(text))
+    md = metadata_of(op)
+    cell.client.start(op.name, recovery_nodes=[_ref(md, "b")])
+    done = cell.client.wait_for(op.name, lambda o: o.done, timeout=TIMEOUT)
+    md = metadata_of(done)
+    assert state_of(done) == S.SUCCEEDED
+    assert node(md, "a").recovered and state(md, "a") == "SUCCEEDED"
+    assert not node(md, "b").recovered and not node(md, "c").recovered
+    assert node(md, "a").id not in _started_nodes(cell, op.name)
+    assert set(blackboard(cell, done)) == {"b", "c"}
+
+
+def test_recovery_nodes_one_per_parallel_branch_others_skipped(cell: Cell) -> None:
+    left = seq(log("x1", name="x1", into="x1"), log("x2", name="x2", into="x2"), name="left")
+    right = seq(log("y1", name="y1", into="y1"), log("y2", name="y2", into="y2"), name="right")
+    other = log("z", name="z", into="z")
+    op = cell.client.create(tree(root(par(left, right, other, name="p"))))
+    md = metadata_of(op)
+    cell.client.start(op.name, recovery_nodes=[_ref(md, "x2"), _ref(md, "y2")])
+    done = cell.client.wait_for(op.name, lambda o: o.done, timeout=TIMEOUT)
+    md = metadata_of(done)
+    assert state_of(done) == S.SUCCEEDED
+    assert set(blackboard(cell, done)) == {"x2", "y2"}  # z's branch was skipped, not executed
+    assert all(node(md, n).recovered for n in ("x1", "y1", "z", "left", "right", "p"))
+    assert not node(md, "x2").recovered
+
+
+def test_recovery_nodes_in_a_later_fallback_try(cell: Cell) -> None:
+    first = log("first", name="first", into="first")
+    second = log("second", name="second", into="second")
+    op = cell.client.create(tree(root(fallback((None, first), (None, second)))))
+    md = metadata_of(op)
+    cell.client.start(op.name, recovery_nodes=[_ref(md, "second")])
+    done = cell.client.wait_for(op.name, lambda o: o.done, timeout=TIMEOUT)
+    md = metadata_of(done)
+    assert state_of(done) == S.SUCCEEDED
+    assert state(md, "first") == "FAILED" and node(md, "first").recovered
+    assert set(blackboard(cell, done)) == {"second"}
+
+
+@pytest.mark.parametrize(
+    ("text", "targets", "options", "words"),
+    [
+        (root(seq(NOOP_A, NOOP_B, name="s")), ["a", "b"], {}, "different branches of a parallel"),
+        (root(seq(NOOP_A, name="s")), ["a"], {"execution_mode": 2}, "execution_mode"),
+        (root(branch(cel("true"), seq(NOOP_A, name="t"), None)), ["a"], {}, "branch"),
+    ],
+)
+def test_bad_recovery_nodes_are_invalid_and_change_nothing(
+    cell: Cell, text: str, targets: list[str], options: dict, words: str
+) -> None:
+    op = cell.client.create(tree(text))
+    md = metadata_of(op)
+    with pytest.raises(grpc.RpcError) as info:
+        cell.client.start(op.name, recovery_nodes=[_ref(md, t) for t in targets], **options)
+    assert info.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+    assert words in info.value.details()
+    assert state_of(cell.client.get(op.name)) == S.ACCEPTED
+
+
+def test_unknown_recovery_node_is_named(cell: Cell) -> None:
+    op = cell.client.create(tree(root(seq(NOOP_A, name="s"))))
+    ref = BehaviorTree.NodeIdentifier(tree_id="nowhere", node_id=4)
+    with pytest.raises(grpc.RpcError) as info:
+        cell.client.start(op.name, recovery_nodes=[ref])
+    assert info.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+    assert "nowhere:4" in info.value.details()

@@ -63,7 +63,7 @@ class OperationCreated(_message.Message):
     def __init__(self, name: _Optional[str] = ..., behavior_tree: _Optional[_Union[_behavior_tree_pb2.BehaviorTree, _Mapping]] = ..., diagnostics: _Optional[_Union[_extended_status_pb2.ExtendedStatus, _Mapping]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
 
 class OperationStarted(_message.Message):
-    __slots__ = ("execution_mode", "simulation_mode", "tracing_info", "start_tree_id", "start_node_id", "scene_id", "resources", "at")
+    __slots__ = ("execution_mode", "simulation_mode", "tracing_info", "start_tree_id", "start_node_id", "scene_id", "resources", "at", "recovery_nodes")
     class ResourcesEntry(_message.Message):
         __slots__ = ("key", "value")
         KEY_FIELD_NUMBER: _ClassVar[int]
@@ -79,6 +79,7 @@ class OperationStarted(_message.Message):
     SCENE_ID_FIELD_NUMBER: _ClassVar[int]
     RESOURCES_FIELD_NUMBER: _ClassVar[int]
     AT_FIELD_NUMBER: _ClassVar[int]
+    RECOVERY_NODES_FIELD_NUMBER: _ClassVar[int]
     execution_mode: _executive_execution_mode_pb2.ExecutionMode
     simulation_mode: _executive_execution_mode_pb2.SimulationMode
     tracing_info: _run_metadata_pb2.RunMetadata.TracingInfo
@@ -87,7 +88,8 @@ class OperationStarted(_message.Message):
     scene_id: str
     resources: _containers.ScalarMap[str, str]
     at: _timestamp_pb2.Timestamp
-    def __init__(self, execution_mode: _Optional[_Union[_executive_execution_mode_pb2.ExecutionMode, str]] = ..., simulation_mode: _Optional[_Union[_executive_execution_mode_pb2.SimulationMode, str]] = ..., tracing_info: _Optional[_Union[_run_metadata_pb2.RunMetadata.TracingInfo, _Mapping]] = ..., start_tree_id: _Optional[str] = ..., start_node_id: _Optional[int] = ..., scene_id: _Optional[str] = ..., resources: _Optional[_Mapping[str, str]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
+    recovery_nodes: _containers.RepeatedCompositeFieldContainer[_behavior_tree_pb2.BehaviorTree.NodeIdentifier]
+    def __init__(self, execution_mode: _Optional[_Union[_executive_execution_mode_pb2.ExecutionMode, str]] = ..., simulation_mode: _Optional[_Union[_executive_execution_mode_pb2.SimulationMode, str]] = ..., tracing_info: _Optional[_Union[_run_metadata_pb2.RunMetadata.TracingInfo, _Mapping]] = ..., start_tree_id: _Optional[str] = ..., start_node_id: _Optional[int] = ..., scene_id: _Optional[str] = ..., resources: _Optional[_Mapping[str, str]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., recovery_nodes: _Optional[_Iterable[_Union[_behavior_tree_pb2.BehaviorTree.NodeIdentifier, _Mapping]]] = ...) -> None: ...
 
 class OperationStateChanged(_message.Message):
     __slots__ = ("from_state", "to_state", "at", "reason", "error", "result", "error_code")
@@ -136,7 +138,7 @@ class OperationDeleted(_message.Message):
     def __init__(self, at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
 
 class NodeStateChanged(_message.Message):
-    __slots__ = ("tree_id", "node_id", "from_state", "to_state", "failure_reason", "status", "at")
+    __slots__ = ("tree_id", "node_id", "from_state", "to_state", "failure_reason", "status", "at", "recovered")
     TREE_ID_FIELD_NUMBER: _ClassVar[int]
     NODE_ID_FIELD_NUMBER: _ClassVar[int]
     FROM_STATE_FIELD_NUMBER: _ClassVar[int]
@@ -144,6 +146,7 @@ class NodeStateChanged(_message.Message):
     FAILURE_REASON_FIELD_NUMBER: _ClassVar[int]
     STATUS_FIELD_NUMBER: _ClassVar[int]
     AT_FIELD_NUMBER: _ClassVar[int]
+    RECOVERED_FIELD_NUMBER: _ClassVar[int]
     tree_id: str
     node_id: int
     from_state: _behavior_tree_pb2.BehaviorTree.Node.State
@@ -151,7 +154,8 @@ class NodeStateChanged(_message.Message):
     failure_reason: _behavior_tree_pb2.BehaviorTree.Node.FailureReason
     status: _extended_status_pb2.ExtendedStatus
     at: _timestamp_pb2.Timestamp
-    def __init__(self, tree_id: _Optional[str] = ..., node_id: _Optional[int] = ..., from_state: _Optional[_Union[_behavior_tree_pb2.BehaviorTree.Node.State, str]] = ..., to_state: _Optional[_Union[_behavior_tree_pb2.BehaviorTree.Node.State, str]] = ..., failure_reason: _Optional[_Union[_behavior_tree_pb2.BehaviorTree.Node.FailureReason, str]] = ..., status: _Optional[_Union[_extended_status_pb2.ExtendedStatus, _Mapping]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
+    recovered: bool
+    def __init__(self, tree_id: _Optional[str] = ..., node_id: _Optional[int] = ..., from_state: _Optional[_Union[_behavior_tree_pb2.BehaviorTree.Node.State, str]] = ..., to_state: _Optional[_Union[_behavior_tree_pb2.BehaviorTree.Node.State, str]] = ..., failure_reason: _Optional[_Union[_behavior_tree_pb2.BehaviorTree.Node.FailureReason, str]] = ..., status: _Optional[_Union[_extended_status_pb2.ExtendedStatus, _Mapping]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., recovered: _Optional[bool] = ...) -> None: ...
 
 class NodeCounterChanged(_message.Message):
     __slots__ = ("tree_id", "node_id", "value")
