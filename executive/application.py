@@ -42,6 +42,10 @@ Clock = Callable[[], timestamp_pb2.Timestamp]
 
 EXECUTIVE_STREAM = "executive"  # commands that concern no existing operation
 OPERATION_PREFIX = "operation-"
+# Deleted operations' streams: start-up skips them, so its cost follows the operations that
+# exist, not every event ever written. Written after the delete commits; a stream missing here
+# (crash in between) is read and found deleted, which is only slower.
+CLOSED_STREAM = "executive-closed"
 
 
 def system_clock() -> timestamp_pb2.Timestamp:
@@ -101,8 +105,13 @@ class Executive:
 
     async def start(self) -> None:
         """Rebuild every operation from the log."""
+        closed = {
+            event.stream
+            for event in map(codec.decode, await self.store.read_stream(CLOSED_STREAM))
+            if isinstance(event, ev.OperationStreamClosed)
+        }
         for stream, _version in await self.store.list_streams():
-            if not stream.startswith(OPERATION_PREFIX):
+            if not stream.startswith(OPERATION_PREFIX) or stream in closed:
                 continue
             records = await self.store.read_stream(stream)
             state = fold([codec.decode(r) for r in records])
@@ -192,6 +201,10 @@ class Executive:
         await op.execute(decide, record)
         if op.state.deleted:
             self._operations.pop(name, None)
+            closed = ev.OperationStreamClosed(
+                name=name, stream=stream_name(name), version=op.state.version
+            )
+            await self.store.append(CLOSED_STREAM, codec.encode_all([closed]), ANY_VERSION)
         return op
 
     async def record_rejection(self, record: ev.CommandRecorded, exc: ExecutiveError) -> None:

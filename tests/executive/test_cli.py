@@ -46,8 +46,12 @@ def test_run_then_export_shows_the_whole_run(tmp_path: Path) -> None:
         json.loads(line)
         for line in executive("log", "export", "--db", str(db), cwd=tmp_path).stdout.splitlines()
     ]
-    streams = list(dict.fromkeys(e["stream"] for e in events))
+    streams = list(
+        dict.fromkeys(e["stream"] for e in events if e["stream"].startswith("operation-"))
+    )
     assert len(streams) == 2
+    closed = [e["data"] for e in events if e["stream"] == "executive-closed"]
+    assert [c["stream"] for c in closed] == [streams[0]]  # start-up skips the deleted one
     first = [e for e in events if e["stream"] == streams[0]]
     assert first[-1]["type"] == "OperationDeleted"  # deleting closes the stream, keeps history
     only_second = executive(

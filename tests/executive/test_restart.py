@@ -69,3 +69,27 @@ def test_restart_while_canceling_ends_canceled(cell: Cell) -> None:
     op = cell.client.get(op.name)
     assert state_of(op) == S.CANCELED
     assert all(n.state in (1, 10) for n in _nodes(op))  # ACCEPTED or CANCELED
+
+
+def test_start_up_does_not_read_the_streams_of_deleted_operations(cell: Cell) -> None:
+    import sqlite3
+
+    op = cell.client.create(tree(f"root {{ sequence {{ children {wait(0.01, 'quick')} }} }}"))
+    cell.client.start(op.name)
+    cell.client.wait_for(op.name, lambda o: o.done)
+    cell.client.delete(op.name)
+    kept = cell.client.create(tree(f"root {{ sequence {{ children {wait(0.01, 'quick')} }} }}"))
+    cell.client.close()
+    cell.embedded.stop()
+    # Make the deleted operation's history undecodable: a start-up that read it would fail.
+    with sqlite3.connect(cell.db) as raw:
+        changed = raw.execute(
+            "UPDATE events SET data = x'ff00ff' WHERE stream = ?", (stream_name(op.name),)
+        ).rowcount
+    assert changed > 0
+    from executive.client import ExecutiveClient
+    from executive.runtime import EmbeddedExecutive
+
+    cell.embedded = EmbeddedExecutive(cell._config()).start()
+    cell.client = ExecutiveClient(cell.embedded.address)
+    assert [o.name for o in cell.client.list()] == [kept.name]

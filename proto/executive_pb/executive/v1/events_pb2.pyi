@@ -137,6 +137,16 @@ class OperationDeleted(_message.Message):
     at: _timestamp_pb2.Timestamp
     def __init__(self, at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
 
+class OperationStreamClosed(_message.Message):
+    __slots__ = ("name", "stream", "version")
+    NAME_FIELD_NUMBER: _ClassVar[int]
+    STREAM_FIELD_NUMBER: _ClassVar[int]
+    VERSION_FIELD_NUMBER: _ClassVar[int]
+    name: str
+    stream: str
+    version: int
+    def __init__(self, name: _Optional[str] = ..., stream: _Optional[str] = ..., version: _Optional[int] = ...) -> None: ...
+
 class NodeStateChanged(_message.Message):
     __slots__ = ("tree_id", "node_id", "from_state", "to_state", "failure_reason", "status", "at", "recovered")
     TREE_ID_FIELD_NUMBER: _ClassVar[int]
