@@ -13,7 +13,7 @@ from pathlib import Path
 
 import grpc
 
-from eventstore import open_sqlite
+from eventstore import EventStoreError, StorageError, open_sqlite
 from executive.application import Executive, ExecutiveConfig
 from executive.recovery import RecoveryPolicy
 from executive.service.server import build_server
@@ -57,8 +57,15 @@ class RunningExecutive:
 async def start_executive(
     config: ServeConfig, skills: SkillRegistry | None = None
 ) -> RunningExecutive:
-    """Open (and upgrade) the log, rebuild every operation, start serving."""
-    store = await open_sqlite(config.db)
+    """Open (and upgrade) the log, rebuild every operation, start serving.
+
+    A log that cannot be opened, is newer than this executive or is corrupt is refused with an
+    `EventStoreError` naming the file: better not to serve than to serve a wrong state.
+    """
+    try:
+        store = await open_sqlite(config.db)
+    except EventStoreError as exc:
+        raise StorageError(f"cannot open the event log {config.db}: {exc}") from exc
     try:
         app = Executive(
             store,
@@ -67,7 +74,10 @@ async def start_executive(
                 max_operations=config.max_operations, on_recovery=config.on_recovery
             ),
         )
-        await app.start()
+        try:
+            await app.start()
+        except EventStoreError as exc:
+            raise StorageError(f"cannot rebuild from the event log {config.db}: {exc}") from exc
         server, port = await build_server(app, config.listen)
         await server.start()
     except BaseException:

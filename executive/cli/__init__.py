@@ -12,10 +12,11 @@ from types import ModuleType
 
 import grpc
 
-from executive.cli import controls, log, ops, run, serve
+from eventstore import EventStoreError
+from executive.cli import controls, export, fork, log, ops, replay, run, runs, serve, verify
 from executive.cli._common import errors
 
-COMMANDS: list[ModuleType] = [serve, run, ops, controls, log]
+COMMANDS: list[ModuleType] = [serve, run, ops, controls, log, runs, replay, fork, export, verify]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -32,6 +33,9 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.handler(args))
+    except EventStoreError as exc:
+        errors.print(f"[red]event log[/]: {exc}")
+        return 3
     except grpc.RpcError as exc:
         errors.print(f"[red]{exc.code().name}[/]: {exc.details()}")  # type: ignore[attr-defined]
         return 2

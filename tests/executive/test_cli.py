@@ -206,3 +206,12 @@ def test_abandon_a_stuck_skill_from_the_cli(tmp_path: Path) -> None:
         assert abandon.returncode == 0 and "FAILED" in abandon.stdout, abandon.stderr
     finally:
         _stop(server)
+
+
+def test_serve_refuses_a_corrupt_log_naming_it(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.db"
+    bad.write_bytes(bytes(range(256)) * 64)  # not an SQLite file
+    out = executive("serve", "--db", str(bad), "--listen", "127.0.0.1:0", cwd=tmp_path)
+    assert out.returncode == 3
+    assert "cannot open the event log" in out.stderr and "bad.db" in out.stderr
+    assert "Traceback" not in out.stderr
