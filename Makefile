@@ -14,9 +14,10 @@ $(STAMP): pyproject.toml
 
 demo: $(STAMP)
 	rm -f demo.db demo.db-wal demo.db-shm
-	$(VENV)/bin/executive run examples/hello.textproto --db demo.db
+	$(VENV)/bin/executive run examples/pick_and_place.textproto --db demo.db --scene pick_and_place --recording demo.html
 	$(VENV)/bin/executive log export --db demo.db -o demo-events.jsonl
-	@echo "event log: demo.db ($$(wc -l < demo-events.jsonl) events exported to demo-events.jsonl)"
+	$(VENV)/bin/executive verify --db demo.db
+	@echo "event log: demo.db ($$(wc -l < demo-events.jsonl) events exported to demo-events.jsonl); 3D recording: demo.html"
 
 test: $(STAMP)
 	$(PY) proto/generate.py --check
@@ -34,6 +35,8 @@ proto: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m bench.append
 	$(PY) -m bench.commands
+	$(PY) -m bench.sim
+	$(PY) -m bench.recovery
 
 clean:
-	rm -rf $(VENV) demo.db* demo-events.jsonl .pytest_cache .ruff_cache
+	rm -rf $(VENV) demo.db* demo-events.jsonl demo.html .pytest_cache .ruff_cache

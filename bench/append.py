@@ -1,15 +1,20 @@
 """Append throughput of the event store next to a raw ``sqlite3`` group-commit writer.
 
-Run as ``python -m bench.append [--events N] [--appenders 1 50]``. Each scenario has
-``A`` concurrent appenders, each appending to its own stream with the correct expected
-version, ``--per-append`` events of ``--size`` bytes per call, ``N`` events in total.
-Both contenders get a fresh temporary file with WAL and ``synchronous=FULL``, and the
-same asyncio appenders:
+Run as ``python -m bench.append [--events N] [--appenders 1 50] [--rounds R]``. Each
+scenario has ``A`` concurrent appenders, each appending to its own stream with the
+correct expected version, ``--per-append`` events of ``--size`` bytes per call, ``N``
+events in total. Both contenders get a fresh temporary file with WAL and
+``synchronous=FULL``, the same table (columns, primary key, unique index) and the same
+asyncio appenders:
 
-* ``eventstore``: :func:`eventstore.open_sqlite` (SQLAlchemy async Core, aiosqlite).
+* ``eventstore``: :func:`eventstore.open_sqlite` (SQLAlchemy async Core, aiosqlite),
+  which also hash-chains every event (one SHA-256 each).
 * ``raw sqlite3``: a dedicated thread that takes everything queued, checks versions,
   inserts it with one ``executemany`` in one transaction, commits, and resolves the
-  appenders' futures: the floor of what group commit costs in Python.
+  appenders' futures: the floor of what group commit costs in Python. It writes a
+  32-byte placeholder where the store writes the hash, so both write the same bytes
+  and the chain's CPU cost counts against the store; ``--raw-without-hash`` drops the
+  column from the raw table, to show the whole cost of tamper evidence.
 
 This is a measurement, not a test: nothing is asserted about the figures.
 """
@@ -20,6 +25,7 @@ import argparse
 import asyncio
 import queue
 import sqlite3
+import statistics
 import tempfile
 import threading
 import time
@@ -79,7 +85,8 @@ async def bench_eventstore(scenario: Scenario, directory: Path) -> tuple[float, 
 class RawWriter:
     """Group commit with the stdlib ``sqlite3`` module on a dedicated thread."""
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, *, hash_column: bool = True) -> None:
+        self._hash_column = hash_column
         self._queue: queue.SimpleQueue[tuple | None] = queue.SimpleQueue()
         self._loop = asyncio.get_running_loop()
         self._path = path
@@ -105,11 +112,16 @@ class RawWriter:
         connection = sqlite3.connect(self._path, isolation_level=None)
         connection.execute("PRAGMA journal_mode=WAL")
         connection.execute("PRAGMA synchronous=FULL")
+        hashes = " hash BLOB NOT NULL," if self._hash_column else ""
         connection.execute(
             "CREATE TABLE events (seq INTEGER PRIMARY KEY, stream TEXT NOT NULL,"
             " version INTEGER NOT NULL, type TEXT NOT NULL, data BLOB NOT NULL,"
-            " recorded_at INTEGER NOT NULL, UNIQUE (stream, version))"
+            f" recorded_at INTEGER NOT NULL,{hashes} UNIQUE (stream, version))"
         )
+        # As many bytes as the store's SHA-256 hash, without computing it: all of the
+        # chain's CPU cost counts against the store.
+        extra = (bytes(range(32)),) if self._hash_column else ()
+        insert = f"INSERT INTO events VALUES (?, ?, ?, ?, ?, ?{', ?' if extra else ''})"
         self._ready.set()
         versions: dict[str, int] = {}
         seq = 0
@@ -137,12 +149,12 @@ class RawWriter:
                 for event in events:
                     seq += 1
                     version += 1
-                    rows.append((seq, stream, version, event.type, event.data, now))
+                    rows.append((seq, stream, version, event.type, event.data, now, *extra))
                 versions[stream] = version
                 results.append((future, (first, seq)))
             if rows:
                 connection.execute("BEGIN IMMEDIATE")
-                connection.executemany("INSERT INTO events VALUES (?, ?, ?, ?, ?, ?)", rows)
+                connection.executemany(insert, rows)
                 connection.execute("COMMIT")
                 self.batches += 1
                 self.events += len(rows)
@@ -159,9 +171,11 @@ def _resolve(results: list) -> None:
                 future.set_result(value)
 
 
-async def bench_raw(scenario: Scenario, directory: Path) -> tuple[float, float]:
+async def bench_raw(
+    scenario: Scenario, directory: Path, *, hash_column: bool = True
+) -> tuple[float, float]:
     """Events/s and mean events per commit of the raw sqlite3 writer."""
-    writer = RawWriter(directory / "raw.db")
+    writer = RawWriter(directory / "raw.db", hash_column=hash_column)
     try:
         rate = await _drive(scenario, writer.append)
         return rate, writer.events / max(1, writer.batches)
@@ -169,23 +183,40 @@ async def bench_raw(scenario: Scenario, directory: Path) -> tuple[float, float]:
         writer.close()
 
 
-async def run(scenarios: list[Scenario]) -> Table:
-    """Run every scenario with both writers, alternating, into a table."""
-    table = Table(title="append throughput (events/s, higher is better)")
+async def run(scenarios: list[Scenario], rounds: int, *, hash_column: bool = True) -> Table:
+    """Run every scenario ``rounds`` times with both writers into a table.
+
+    The figures are medians over the rounds. fsync latency on a shared machine drifts
+    by tens of percent within seconds: short runs, alternating which writer goes
+    first, expose both to the same drift, and each run gets a fresh directory so that
+    neither pays for the other's files being written back or deleted.
+    """
+    title = f"append throughput (events/s, higher is better; median of {rounds})"
+    if not hash_column:
+        title += "; raw rows without the hash column"
+    table = Table(title=title)
     for column in ("appenders", "events", "eventstore", "raw sqlite3", "ours/raw", "ev/commit"):
         table.add_column(column, justify="right")
     for scenario in scenarios:
-        with tempfile.TemporaryDirectory(prefix="bench-append-") as name:
-            directory = Path(name)
-            raw, raw_batch = await bench_raw(scenario, directory)
-            ours, our_batch = await bench_eventstore(scenario, directory)
+        rates: dict[str, list[float]] = {"ours": [], "raw": []}
+        batch: dict[str, float] = {}
+        for round_ in range(rounds):
+            for contender in ("raw", "ours") if round_ % 2 == 0 else ("ours", "raw"):
+                with tempfile.TemporaryDirectory(prefix="bench-append-") as name:
+                    if contender == "raw":
+                        measured = await bench_raw(scenario, Path(name), hash_column=hash_column)
+                    else:
+                        measured = await bench_eventstore(scenario, Path(name))
+                rates[contender].append(measured[0])
+                batch[contender] = measured[1]
+        ours, raw = statistics.median(rates["ours"]), statistics.median(rates["raw"])
         table.add_row(
             str(scenario.appenders),
             str(scenario.events),
             f"{ours:,.0f}",
             f"{raw:,.0f}",
             f"{ours / raw:.2f}",
-            f"{our_batch:.0f} / {raw_batch:.0f}",
+            f"{batch['ours']:.0f} / {batch['raw']:.0f}",
         )
     return table
 
@@ -197,9 +228,16 @@ def main() -> None:
     parser.add_argument("--appenders", type=int, nargs="+", default=[1, 50])
     parser.add_argument("--per-append", type=int, default=5, help="events per append")
     parser.add_argument("--size", type=int, default=200, help="payload bytes")
+    parser.add_argument("--rounds", type=int, default=5, help="runs per scenario (median)")
+    parser.add_argument(
+        "--raw-without-hash",
+        action="store_true",
+        help="raw rows without the hash column: the whole cost of tamper evidence",
+    )
     args = parser.parse_args()
     scenarios = [Scenario(a, args.events, args.per_append, args.size) for a in args.appenders]
-    Console().print(asyncio.run(run(scenarios)))
+    table = run(scenarios, args.rounds, hash_column=not args.raw_without_hash)
+    Console().print(asyncio.run(table))
 
 
 if __name__ == "__main__":

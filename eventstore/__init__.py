@@ -6,13 +6,20 @@ backend::
 
     async with await open_sqlite("executive.db") as store:
         await store.append("op-1", [NewEvent("op.Created", b"...")], NO_STREAM)
+
+Every event is hash-chained to the previous one of the log and of its stream
+(:mod:`eventstore.chain`); :func:`verify` checks the chains, against a remembered
+:class:`Head` (``open_sqlite(..., head_file=...)``) to catch a cut-off tail too.
 """
 
+from .audit import Problem, VerifyReport, read_head_file, verify
+from .chain import GENESIS, Head
 from .recorder import (
     ANY_VERSION,
     NO_STREAM,
     ConcurrencyError,
     EventStoreError,
+    HeadMismatchError,
     NewEvent,
     Recorder,
     SchemaTooNewError,
@@ -26,10 +33,14 @@ from .writer import WriterStats
 
 __all__ = [
     "ANY_VERSION",
+    "GENESIS",
     "NO_STREAM",
     "ConcurrencyError",
     "EventStoreError",
+    "Head",
+    "HeadMismatchError",
     "NewEvent",
+    "Problem",
     "Recorder",
     "SQLRecorder",
     "SQLiteRecorder",
@@ -37,6 +48,9 @@ __all__ = [
     "StorageError",
     "StoreClosedError",
     "StoredEvent",
+    "VerifyReport",
     "WriterStats",
     "open_sqlite",
+    "read_head_file",
+    "verify",
 ]

@@ -14,13 +14,14 @@ from __future__ import annotations
 from collections.abc import AsyncIterator, Sequence
 from dataclasses import dataclass
 from datetime import datetime
-from typing import Final, Protocol, runtime_checkable
+from typing import Final, NamedTuple, Protocol, runtime_checkable
 
 __all__ = [
     "ANY_VERSION",
     "NO_STREAM",
     "ConcurrencyError",
     "EventStoreError",
+    "HeadMismatchError",
     "NewEvent",
     "Recorder",
     "SchemaTooNewError",
@@ -49,9 +50,11 @@ class NewEvent:
     data: bytes
 
 
-@dataclass(frozen=True, slots=True)
-class StoredEvent:
+class StoredEvent(NamedTuple):
     """An event as committed to the log.
+
+    A named tuple rather than a frozen dataclass: the writer creates one per event at
+    group-commit rates, and a tuple is created several times faster.
 
     Attributes:
         seq: Global sequence number: gap-free, starting at 1, in commit order.
@@ -60,6 +63,8 @@ class StoredEvent:
         type: The payload's type name.
         data: The opaque payload.
         recorded_at: When the event was committed (timezone-aware, UTC).
+        hash: SHA-256 linking the event to the previous one in the log and to the
+            previous one of its stream (:mod:`eventstore.chain`).
     """
 
     seq: int
@@ -68,6 +73,7 @@ class StoredEvent:
     type: str
     data: bytes
     recorded_at: datetime
+    hash: bytes
 
 
 class EventStoreError(Exception):
@@ -115,6 +121,28 @@ class SchemaTooNewError(EventStoreError):
 
     def __reduce__(self) -> tuple[type[SchemaTooNewError], tuple[str]]:
         return (type(self), (self.revision,))
+
+
+class HeadMismatchError(EventStoreError):
+    """The log does not contain the head remembered in the store's head file.
+
+    Raised on opening, before anything is appended: appending would chain new events
+    to whatever the log now ends with and overwrite the only evidence of the change.
+    Check the log with :func:`eventstore.verify`; delete the head file to accept the
+    log as it is.
+
+    Attributes:
+        path: The head file.
+        detail: What does not match.
+    """
+
+    def __init__(self, path: str, detail: str) -> None:
+        self.path = path
+        self.detail = detail
+        super().__init__(f"head file {path}: {detail}")
+
+    def __reduce__(self) -> tuple[type[HeadMismatchError], tuple[str, str]]:
+        return (type(self), (self.path, self.detail))
 
 
 class StoreClosedError(EventStoreError):

@@ -45,6 +45,9 @@ events = Table(
     Column("type", String, nullable=False),
     Column("data", LargeBinary, nullable=False),
     Column("recorded_at", BigInteger, nullable=False),
+    # SHA-256 linking the event to the previous one of the log and of its stream (see
+    # eventstore.chain), computed by the writer as it commits.
+    Column("hash", LargeBinary, nullable=False),
     # The unique index on (stream, version) is also the index on stream: its leading
     # column serves every per-stream lookup, so a separate index on stream alone would
     # only cost one more B-tree write per event.

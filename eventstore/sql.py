@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import asyncio
 from collections.abc import AsyncIterator, Sequence
+from functools import partial
+from pathlib import Path
 from types import TracebackType
 from typing import Any, Self
 
@@ -21,9 +23,17 @@ from sqlalchemy import Select, func, select
 from sqlalchemy.ext.asyncio import AsyncEngine
 
 from ._sql import translate_errors
-from .bulk import BulkInsertFactory, core_bulk_insert
-from .recorder import ANY_VERSION, NewEvent, StoreClosedError, StoredEvent
+from .audit import (
+    VerifyReport,
+    read_head_file,
+    verify,
+    write_head_file,
+    write_head_file_quietly,
+)
+from .chain import Head
+from .recorder import ANY_VERSION, HeadMismatchError, NewEvent, StoreClosedError, StoredEvent
 from .schema import events, from_micros
+from .session import CoreWriteSession, WriteSessionFactory, head_query, to_head
 from .subscriptions import SubscriptionHub
 from .writer import GroupCommitWriter, WriterStats
 
@@ -36,6 +46,7 @@ _COLUMNS = (
     events.c.type,
     events.c.data,
     events.c.recorded_at,
+    events.c.hash,
 )
 
 
@@ -53,8 +64,11 @@ class SQLRecorder:
         max_batch_events: Close a batch once it holds this many events.
         subscriber_buffer: Live events buffered per subscription before it falls back
             to reading the table.
-        bulk_insert: Makes the writer's row inserter; backends may pass a faster one
-            for their driver.
+        session: Makes the writer's :class:`~eventstore.session.WriteSession`;
+            backends may pass a faster one for their driver.
+        head_file: Keep the log's head in this file, rewritten after every commit;
+            on :meth:`start`, refuse a log that no longer contains the head found
+            there (:class:`~eventstore.recorder.HeadMismatchError`).
     """
 
     def __init__(
@@ -65,7 +79,8 @@ class SQLRecorder:
         max_batch_requests: int = 1000,
         max_batch_events: int = 10_000,
         subscriber_buffer: int = 10_000,
-        bulk_insert: BulkInsertFactory = core_bulk_insert,
+        session: WriteSessionFactory = CoreWriteSession.create,
+        head_file: Path | None = None,
     ) -> None:
         self._write_engine = write_engine
         self._read_engine = read_engine
@@ -75,8 +90,10 @@ class SQLRecorder:
             self._hub,
             max_batch_requests=max_batch_requests,
             max_batch_events=max_batch_events,
-            bulk_insert=bulk_insert,
+            session=session,
+            on_commit=None if head_file is None else partial(write_head_file_quietly, head_file),
         )
+        self._head_file = head_file
         self._closed = False
         self._close_lock = asyncio.Lock()
         self._reads_in_flight = 0
@@ -84,8 +101,49 @@ class SQLRecorder:
         self._reads_idle.set()
 
     async def start(self) -> None:
-        """Start the writer (called once by the backend's ``open_*`` function)."""
+        """Start the writer (called once by the backend's ``open_*`` function).
+
+        Raises:
+            HeadMismatchError: The log does not contain the head in ``head_file``.
+            StorageError: The database failed.
+        """
+        if self._head_file is not None:
+            await self._check_head_file(self._head_file)
         await self._writer.start()
+
+    async def _check_head_file(self, path: Path) -> None:
+        current = await self.head()
+        try:
+            remembered = await asyncio.to_thread(read_head_file, path)
+        except FileNotFoundError:
+            await asyncio.to_thread(write_head_file, path, current)
+            return
+        except (OSError, ValueError) as exc:
+            raise HeadMismatchError(str(path), f"unreadable: {exc}") from exc
+        if remembered.seq == 0:
+            return
+        if remembered.seq > current.seq:
+            raise HeadMismatchError(
+                str(path),
+                f"the log ends at seq {current.seq}, before the remembered head at seq "
+                f"{remembered.seq}: its tail was cut off",
+            )
+        rows = await self._read(select(events.c.hash).where(events.c.seq == remembered.seq))
+        if not rows or rows[0][0] != remembered.hash:
+            raise HeadMismatchError(
+                str(path),
+                f"event {remembered.seq} of the log has another hash than the remembered "
+                f"head: the log was rewritten",
+            )
+
+    async def head(self) -> Head:
+        """Return the seq and hash of the last committed event (``Head(0, GENESIS)``)."""
+        rows = await self._read(head_query())
+        return to_head(rows[0] if rows else None)
+
+    async def verify(self, *, expect_head: Head | None = None) -> VerifyReport:
+        """Check the log's hash chains; see :func:`eventstore.audit.verify`."""
+        return await verify(self, expect_head=expect_head)
 
     @property
     def closed(self) -> bool:
@@ -105,13 +163,19 @@ class SQLRecorder:
             raise ValueError("stream must be a non-empty string")
         if not isinstance(expected_version, int) or expected_version < ANY_VERSION:
             raise ValueError(f"invalid expected_version {expected_version!r}")
-        for event in events:
-            if not isinstance(event.data, bytes):
-                raise TypeError(f"event data must be bytes, not {type(event.data).__name__}")
+        # A tuple: the caller may not mutate the batch while it waits in the queue.
+        batch = tuple(events)
+        for event in batch:
+            if not isinstance(event.data, bytes) or not isinstance(event.type, str):
+                raise TypeError(
+                    f"event type and data must be str and bytes, not "
+                    f"{type(event.type).__name__} and {type(event.data).__name__}"
+                )
         if self._closed:
             raise StoreClosedError("the event store is closed")
-        # A tuple: the caller may not mutate the batch while it waits in the queue.
-        return await self._writer.append(stream, tuple(events), expected_version)
+        # Names that are not valid Unicode (lone surrogates) are refused by the writer,
+        # which encodes them anyway to hash them.
+        return await self._writer.append(stream, batch, expected_version)
 
     async def read_stream(self, stream: str, *, from_version: int = 1) -> list[StoredEvent]:
         """Return a stream's events from ``from_version`` on, in version order."""
@@ -211,9 +275,10 @@ class SQLRecorder:
         return (await self._read(query))[0][0]
 
     async def _read_events(self, query: Select[Any]) -> list[StoredEvent]:
+        new = tuple.__new__  # StoredEvent's own __new__ without its keyword handling.
         return [
-            StoredEvent(seq, stream, version, type_, data, from_micros(recorded_at))
-            for seq, stream, version, type_, data, recorded_at in await self._read(query)
+            new(StoredEvent, (seq, stream, version, type_, data, from_micros(at), hash_))
+            for seq, stream, version, type_, data, at, hash_ in await self._read(query)
         ]
 
     async def _read_for_subscription(self, after_seq: int, limit: int) -> list[StoredEvent]:

@@ -11,24 +11,26 @@ it writes, reads or migrates, runs with
 Transactions: migrations switch the sqlite3 driver's own transaction handling off (it
 does not BEGIN before DDL) and emit ``BEGIN IMMEDIATE``, so that a migration's check
 and upgrade are one transaction, serialised against other processes opening the file.
-The writer keeps the driver's implicit BEGIN, which it issues in the same call as the
-batch's INSERT, saving a round trip to the driver's thread per commit: its transactions
-hold nothing but that INSERT (the writer trusts its caches, being the only writer).
-Readers run in autocommit, one statement each.
+The writer keeps the driver's implicit BEGIN before the batch's INSERT; its
+transactions hold nothing but that INSERT (the writer trusts its caches, being the
+only writer). Readers run in autocommit, one statement each.
 
-The writer's INSERT goes straight to aiosqlite's ``Connection.executemany`` (one round
-trip to the connection's thread) rather than through SQLAlchemy's cursor adapter
-(three: create, execute, close): at group-commit rates these hops, not SQLite, are
-what limit throughput. The SQL is still compiled by SQLAlchemy Core, and driver errors
-are wrapped in SQLAlchemy's exception types, so the store translates them as usual.
+The writer's batch goes straight to the aiosqlite connection underneath SQLAlchemy:
+INSERT and COMMIT run as one function on the connection's thread, one round trip per
+batch, where SQLAlchemy's cursor adapter would take four (create, execute, close,
+commit). At group-commit rates these hops, not SQLite, limit throughput. The SQL is
+still compiled by SQLAlchemy Core, and driver errors are wrapped in SQLAlchemy's
+exception types, so the store translates them as usual.
 """
 
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import sqlite3
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import aiosqlite
 from sqlalchemy import Connection, create_engine, event, pool
@@ -38,13 +40,31 @@ from sqlalchemy.ext.asyncio import AsyncConnection, AsyncEngine, create_async_en
 from sqlalchemy.pool import ConnectionPoolEntry
 
 from ._sql import translate_errors
-from .bulk import BulkInsert, Row, compile_insert
+from .chain import Head
 from .migrate import upgrade_to_head
+from .session import (
+    AfterCommit,
+    OnDurable,
+    Row,
+    StreamHead,
+    compile_insert,
+    head_query,
+    stream_head_query,
+    to_head,
+    to_stream_head,
+)
 from .sql import SQLRecorder
 
 __all__ = ["SQLiteRecorder", "open_sqlite"]
 
 _PRAGMA_NAMES = ("journal_mode", "synchronous", "busy_timeout")
+
+T = TypeVar("T")
+
+# aiosqlite runs every call as a function on its connection's thread; its private
+# ``_execute`` lets us send our own function (INSERT + COMMIT) as one call. It has been
+# there since aiosqlite's first release; without it we fall back to the public calls.
+_HAS_EXECUTE = callable(getattr(aiosqlite.Connection, "_execute", None))
 
 
 def _install_pragmas(engine: Any, busy_timeout_ms: int, *, explicit_begin: bool) -> None:
@@ -80,22 +100,105 @@ def _install_pragmas(engine: Any, busy_timeout_ms: int, *, explicit_begin: bool)
             connection.exec_driver_sql("BEGIN IMMEDIATE")
 
 
-async def _aiosqlite_bulk_insert(connection: AsyncConnection) -> BulkInsert:
-    """Return a :data:`~eventstore.bulk.BulkInsert` on the aiosqlite connection itself."""
-    sql, positional = compile_insert(connection.dialect)
-    assert positional  # qmark
-    driver: aiosqlite.Connection = (await connection.get_raw_connection()).driver_connection
+def _first(rows: Iterable[Any]) -> Any:
+    return next(iter(rows), None)
 
-    async def insert_rows(rows: list[Row]) -> None:
+
+class _AiosqliteWriteSession:
+    """A :class:`~eventstore.session.WriteSession` on the aiosqlite connection itself."""
+
+    def __init__(self, driver: aiosqlite.Connection, dialect: Any) -> None:
+        self._driver = driver
+        self._insert_sql, positional = compile_insert(dialect)
+        assert positional  # qmark
+        self._head_sql = str(head_query().compile(dialect=dialect))
+        stream_head = stream_head_query().compile(dialect=dialect)
+        self._stream_head_sql = str(stream_head)
+        self._stream_head_arity = len(stream_head.positiontup or ())
+
+    @classmethod
+    async def create(cls, connection: AsyncConnection) -> _AiosqliteWriteSession:
+        raw = await connection.get_raw_connection()
+        return cls(raw.driver_connection, connection.dialect)
+
+    async def load(self, streams: Sequence[str]) -> tuple[Head, dict[str, StreamHead]]:
+        head_sql, stream_sql = self._head_sql, self._stream_head_sql
+        arity = self._stream_head_arity
+        if not _HAS_EXECUTE:
+            driver = self._driver
+            try:
+                head = to_head(_first(await driver.execute_fetchall(head_sql)))
+                found = {
+                    s: to_stream_head(
+                        _first(await driver.execute_fetchall(stream_sql, (s,) * arity))
+                    )
+                    for s in streams
+                }
+            except sqlite3.Error as exc:
+                raise DBAPIError.instance(head_sql, None, exc, sqlite3.Error) from exc
+            return head, found
+
+        def work(db: sqlite3.Connection) -> tuple[Head, dict[str, StreamHead]]:
+            # Plain SELECTs: the driver opens no transaction for them.
+            head = to_head(db.execute(head_sql).fetchone())
+            found = {
+                s: to_stream_head(db.execute(stream_sql, (s,) * arity).fetchone()) for s in streams
+            }
+            return head, found
+
+        return await self._run(work, head_sql)
+
+    async def commit(
+        self, rows: list[Row], after_commit: AfterCommit | None, on_durable: OnDurable
+    ) -> None:
+        sql = self._insert_sql
+        if not _HAS_EXECUTE:
+            await self._commit_with_public_calls(rows, after_commit)
+            on_durable()
+            return
+        loop = asyncio.get_running_loop()
+
+        def work(db: sqlite3.Connection) -> None:
+            try:
+                db.executemany(sql, rows)  # The driver BEGINs before it.
+                db.commit()
+            except BaseException:
+                # A failed row leaves the earlier ones in the open transaction. Should
+                # the rollback fail too, the writer replaces the connection anyway.
+                with contextlib.suppress(sqlite3.Error):
+                    if db.in_transaction:
+                        db.rollback()
+                raise
+            if after_commit is not None:
+                after_commit()
+            # Scheduled before aiosqlite schedules the answer to this call: the
+            # appenders run in the same turn as the writer's task, not one turn ahead.
+            loop.call_soon_threadsafe(on_durable)
+
+        await self._run(work, sql)
+
+    async def _commit_with_public_calls(
+        self, rows: list[Row], after_commit: AfterCommit | None
+    ) -> None:
+        driver, sql = self._driver, self._insert_sql
         try:
-            # The returned cursor is dropped unclosed: closing it would cost another
-            # round trip, and a sqlite3 cursor holds nothing after executemany.
             await driver.executemany(sql, rows)
+            await driver.commit()
+        except sqlite3.Error as exc:
+            with contextlib.suppress(sqlite3.Error):
+                if driver.in_transaction:
+                    await driver.rollback()
+            raise DBAPIError.instance(sql, None, exc, sqlite3.Error) from exc
+        if after_commit is not None:
+            await asyncio.to_thread(after_commit)
+
+    async def _run(self, work: Callable[[sqlite3.Connection], T], sql: str) -> T:
+        driver = self._driver
+        try:
+            return await driver._execute(lambda: work(driver._conn))
         except sqlite3.Error as exc:
             # As SQLAlchemy's own execution would: IntegrityError, OperationalError, ...
             raise DBAPIError.instance(sql, None, exc, sqlite3.Error) from exc
-
-    return insert_rows
 
 
 def _migrate(path: Path, busy_timeout_ms: int) -> None:
@@ -113,17 +216,25 @@ class SQLiteRecorder(SQLRecorder):
     """The event store on one SQLite file. Create it with :func:`open_sqlite`."""
 
     def __init__(
-        self, path: Path, write_engine: AsyncEngine, read_engine: AsyncEngine, **kwargs: Any
+        self,
+        path: Path,
+        write_engine: AsyncEngine,
+        read_engine: AsyncEngine,
+        *,
+        read_pool_size: int,
+        **kwargs: Any,
     ) -> None:
         super().__init__(write_engine, read_engine, **kwargs)
         self.path = path
+        self._read_pool_size = read_pool_size
 
-    async def pragmas(self) -> dict[str, dict[str, Any]]:
-        """Report the PRAGMAs in force on the writer's connection and on a read one.
+    async def pragmas(self) -> dict[str, Any]:
+        """Report the PRAGMAs in force on the writer's connection and on every read one.
 
         Returns:
-            ``{"writer": {...}, "reader": {...}}``, each mapping ``journal_mode``,
-            ``synchronous`` (2 is FULL) and ``busy_timeout`` (ms) to its value.
+            ``{"writer": {...}, "readers": [{...}, ...]}``, each mapping
+            ``journal_mode``, ``synchronous`` (2 is FULL) and ``busy_timeout`` (ms) to
+            its value; one reader entry per connection of the read pool.
         """
 
         async def query(connection: AsyncConnection) -> dict[str, Any]:
@@ -134,11 +245,18 @@ class SQLiteRecorder(SQLRecorder):
             await connection.rollback()  # End the transaction the first statement began.
             return values
 
+        async def reader(held: asyncio.Barrier) -> dict[str, Any]:
+            async with self._read_engine.connect() as connection:
+                values = await query(connection)
+                # Keep this connection until every reader has one: all differ.
+                await held.wait()
+                return values
+
         with translate_errors("pragma query"):
             writer = await self._writer.call(query)
-            async with self._read_engine.connect() as connection:
-                reader = await query(connection)
-        return {"writer": writer, "reader": reader}
+            held = asyncio.Barrier(self._read_pool_size)
+            readers = await asyncio.gather(*(reader(held) for _ in range(self._read_pool_size)))
+        return {"writer": writer, "readers": list(readers)}
 
 
 async def open_sqlite(
@@ -149,6 +267,7 @@ async def open_sqlite(
     max_batch_requests: int = 1000,
     max_batch_events: int = 10_000,
     subscriber_buffer: int = 10_000,
+    head_file: str | Path | None = None,
 ) -> SQLiteRecorder:
     """Open (creating if needed) an event store in a SQLite file.
 
@@ -161,15 +280,22 @@ async def open_sqlite(
         max_batch_requests: At most this many appends per transaction.
         max_batch_events: Close a batch once it holds this many events.
         subscriber_buffer: Live events buffered per subscription.
+        head_file: Keep the log's head (last seq and hash) in this small JSON file,
+            replaced atomically after every commit, for :func:`eventstore.verify`'s
+            ``expect_head``; best kept where whoever could edit the database cannot.
+            If it exists on opening, the log must still contain that head.
 
     Returns:
         The open store; close it with ``await store.close()`` or ``async with``.
 
     Raises:
         SchemaTooNewError: The file was migrated by a newer version of the executive.
+        HeadMismatchError: The log no longer contains the head in ``head_file``.
         StorageError: The file cannot be opened or migrated.
     """
     path = await asyncio.to_thread(Path(path).resolve)
+    if head_file is not None:
+        head_file = await asyncio.to_thread(Path(head_file).resolve)
     busy_timeout_ms = int(busy_timeout * 1000)
     await asyncio.to_thread(_migrate, path, busy_timeout_ms)
     url = f"sqlite+aiosqlite:///{path}"
@@ -185,10 +311,12 @@ async def open_sqlite(
         path,
         write_engine,
         read_engine,
+        read_pool_size=read_pool_size,
         max_batch_requests=max_batch_requests,
         max_batch_events=max_batch_events,
         subscriber_buffer=subscriber_buffer,
-        bulk_insert=_aiosqlite_bulk_insert,
+        session=_AiosqliteWriteSession.create,
+        head_file=head_file,
     )
     try:
         await store.start()

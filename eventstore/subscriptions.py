@@ -78,6 +78,11 @@ class SubscriptionHub:
         self._subscribers: set[_Subscriber] = set()
         self._closed = False
 
+    @property
+    def active(self) -> bool:
+        """Whether any subscription is open (else publishing can be skipped)."""
+        return bool(self._subscribers)
+
     def publish(self, batch: Sequence[StoredEvent]) -> None:
         """Hand a just-committed batch (in seq order) to every subscriber."""
         for subscriber in self._subscribers:

@@ -8,6 +8,10 @@ then resolves the futures and publishes the batch to subscribers. A request whos
 version does not match fails alone; a failed commit fails the whole batch and drops the
 caches, which are reloaded from the database by the next batch.
 
+The writer also computes each event's hash (:mod:`eventstore.chain`) from the cached
+hashes of the log's head and of each stream's last event, so tamper evidence costs one
+SHA-256 digest per event and no extra query.
+
 The writer assigns ``seq`` itself from the last committed seq, so it must be the only
 writer of its database: one store per database file (or PostgreSQL database) at a time.
 A second writer would not corrupt anything (the primary key and the unique
@@ -18,38 +22,35 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import hashlib
 import time
 from collections import deque
 from collections.abc import Awaitable, Callable, Sequence
 from dataclasses import dataclass
-from datetime import datetime
+from functools import partial
 from typing import Any, TypeVar
 
-from sqlalchemy import func, select
 from sqlalchemy.exc import SQLAlchemyError
 from sqlalchemy.ext.asyncio import AsyncConnection, AsyncEngine
 
-from ._sql import copy_error, transaction, translate_errors
-from .bulk import BulkInsert, BulkInsertFactory, Row, core_bulk_insert
+from ._sql import copy_error, translate_errors
+from .chain import HEADER, Head
 from .recorder import (
     ANY_VERSION,
     ConcurrencyError,
     EventStoreError,
     NewEvent,
+    StorageError,
     StoreClosedError,
     StoredEvent,
 )
-from .schema import events, from_micros
+from .schema import from_micros
+from .session import CoreWriteSession, Row, StreamHead, WriteSession, WriteSessionFactory
 from .subscriptions import SubscriptionHub
 
 __all__ = ["GroupCommitWriter", "WriterStats"]
 
 T = TypeVar("T")
-
-# SQLite allows 32766 bound parameters per statement; PostgreSQL 65535.
-_IN_CHUNK = 500
-
-_HEAD = select(func.coalesce(func.max(events.c.seq), 0))
 
 
 @dataclass(slots=True)
@@ -79,30 +80,15 @@ class _Append:
 
 @dataclass(slots=True)
 class _Plan:
-    # What a batch will do, decided before any row is written. An accepted request is
-    # (request, seq of its first event); its events' versions follow from ``versions``.
-    accepted: list[tuple[_Append, int, int]]
-    rejected: list[tuple[_Append, ConcurrencyError]]
+    # What a batch will do, decided before any row is written: the accepted requests
+    # with the events they will have stored, the rejected ones with their error, the
+    # rows to insert, and the head and stream heads once the batch is committed.
+    accepted: list[tuple[_Append, list[StoredEvent]]]
+    rejected: list[tuple[_Append, ConcurrencyError | ValueError]]
     rows: list[Row]
-    head: int
-    versions: dict[str, int]
-    recorded_at: datetime
-
-    def results(self) -> list[list[StoredEvent]]:
-        """Build the StoredEvents of every accepted request (in ``accepted`` order)."""
-        recorded_at = self.recorded_at
-        results: list[list[StoredEvent]] = []
-        for request, first_seq, first_version in self.accepted:
-            stream = request.stream
-            results.append(
-                [
-                    StoredEvent(
-                        first_seq + i, stream, first_version + i, e.type, e.data, recorded_at
-                    )
-                    for i, e in enumerate(request.events)
-                ]
-            )
-        return results
+    head: Head
+    streams: dict[str, StreamHead]
+    answered: bool = False
 
 
 @dataclass(slots=True)
@@ -121,7 +107,10 @@ class GroupCommitWriter:
         max_batch_requests: At most this many appends per transaction.
         max_batch_events: Stop adding appends to a batch once it has this many events
             (a single larger append still goes alone).
-        bulk_insert: Makes the function that inserts a batch's rows.
+        session: Makes the :class:`~eventstore.session.WriteSession` of the connection.
+        on_commit: Called with the new head after every batch that committed events,
+            in commit order, off the event loop's thread (it may block on I/O). It
+            must not raise.
     """
 
     def __init__(
@@ -131,7 +120,8 @@ class GroupCommitWriter:
         *,
         max_batch_requests: int = 1000,
         max_batch_events: int = 10_000,
-        bulk_insert: BulkInsertFactory = core_bulk_insert,
+        session: WriteSessionFactory = CoreWriteSession.create,
+        on_commit: Callable[[Head], None] | None = None,
     ) -> None:
         self._engine = engine
         self._hub = hub
@@ -141,13 +131,15 @@ class GroupCommitWriter:
         self._wakeup = asyncio.Event()
         self._closing = False
         self._connection: AsyncConnection | None = None
-        self._make_bulk_insert = bulk_insert
-        self._insert: BulkInsert | None = None
+        self._make_session = session
+        self._session: WriteSession | None = None
         self._task: asyncio.Task[None] | None = None
+        self._loop: asyncio.AbstractEventLoop | None = None
         # Caches, valid only while this is the database's sole writer. None/absent
         # means "ask the database".
-        self._head: int | None = None
-        self._versions: dict[str, int] = {}
+        self._head: Head | None = None
+        self._streams: dict[str, StreamHead] = {}
+        self._on_commit = on_commit
         self.stats = WriterStats()
 
     async def start(self) -> None:
@@ -156,6 +148,7 @@ class GroupCommitWriter:
         Raises:
             StorageError: The connection cannot be opened.
         """
+        self._loop = asyncio.get_running_loop()
         with translate_errors("open the write connection"):
             self._connection = await self._engine.connect()
         self._task = asyncio.create_task(self._run(), name="eventstore-writer")
@@ -168,7 +161,10 @@ class GroupCommitWriter:
         Raises:
             StoreClosedError: The writer is stopping or stopped.
         """
-        future: asyncio.Future[list[StoredEvent]] = asyncio.get_running_loop().create_future()
+        loop = self._loop
+        if loop is None:
+            raise StoreClosedError("the event store is not open")
+        future: asyncio.Future[list[StoredEvent]] = loop.create_future()
         self._enqueue(_Append(stream, batch, expected_version, future))
         return future
 
@@ -201,11 +197,19 @@ class GroupCommitWriter:
         self._wakeup.set()
 
     async def _run(self) -> None:
+        answered = False
         try:
             while True:
                 if not self._queue:
                     if self._closing:
                         return
+                    if answered:
+                        # The appenders just answered are scheduled before this task:
+                        # one turn lets those that append again at once queue their
+                        # next appends, which are then taken without a wake-up's turn.
+                        answered = False
+                        await asyncio.sleep(0)
+                        continue
                     self._wakeup.clear()
                     await self._wakeup.wait()
                     continue
@@ -215,6 +219,7 @@ class GroupCommitWriter:
                     await self._run_call(head)
                 else:
                     await self._commit(self._take_batch())
+                    answered = True
         finally:
             # Only reached with requests left if the task failed or was cancelled.
             while self._queue:
@@ -253,93 +258,133 @@ class GroupCommitWriter:
     async def _commit(self, batch: list[_Append]) -> None:
         if not batch:
             return
-        connection = self._connection
-        assert connection is not None
         try:
-            async with transaction(connection, "append") as tx:
-                await self._load_caches(connection, batch)
+            with translate_errors("append"):
+                session = self._session
+                if session is None:
+                    assert self._connection is not None
+                    session = self._session = await self._make_session(self._connection)
+                await self._load_caches(session, batch)
                 plan = self._plan(batch)
                 if plan.rows:
-                    if self._insert is None:
-                        self._insert = await self._make_bulk_insert(connection)
-                    await self._insert(plan.rows)
-                # Building the results is pure CPU: do it while the disk syncs.
-                tx.while_committing = plan.results
-        except EventStoreError as exc:
-            await self._after_failure(connection)
+                    on_commit = self._on_commit
+                    after = None if on_commit is None else partial(on_commit, plan.head)
+                    await session.commit(plan.rows, after, partial(self._answer, plan))
+        except Exception as exc:
+            # Not only database errors: whatever went wrong, each waiter gets an answer
+            # and the writer carries on with the next batch.
+            error = exc if isinstance(exc, EventStoreError) else StorageError(f"append: {exc!r}")
+            if error is not exc:
+                error.__cause__ = exc
+            await self._after_failure()
             for request in batch:
                 if not request.future.done():
-                    request.future.set_exception(copy_error(exc))
+                    request.future.set_exception(copy_error(error))
             return
-        results: list[list[StoredEvent]] = tx.result
+        except BaseException:
+            # Cancelled (the loop is shutting down): whether the batch committed is unknown.
+            for request in batch:
+                if not request.future.done():
+                    request.future.set_exception(StoreClosedError("the event store is closed"))
+            raise
+        self._answer(plan)  # If the session has not already.
+
+    def _answer(self, plan: _Plan) -> None:
+        # Only once the batch is durable: take it into the caches and the counters,
+        # resolve every waiter, publish the events.
+        if plan.answered:
+            return
+        plan.answered = True
         self._head = plan.head
-        self._versions.update(plan.versions)
-        committed: list[StoredEvent] = []
-        for (request, _, _), stored in zip(plan.accepted, results, strict=True):
-            committed.extend(stored)
-            if not request.future.done():
-                request.future.set_result(stored)
-        for request, error in plan.rejected:
-            if not request.future.done():
-                request.future.set_exception(error)
+        self._streams.update(plan.streams)
         stats = self.stats
         stats.batches += 1
         stats.requests += len(plan.accepted)
-        stats.events += len(committed)
-        stats.conflicts += len(plan.rejected)
-        if committed:
-            self._hub.publish(committed)
+        stats.events += len(plan.rows)
+        stats.conflicts += sum(isinstance(e, ConcurrencyError) for _, e in plan.rejected)
+        for request, stored in plan.accepted:
+            future = request.future
+            if not future.done():
+                future.set_result(stored)
+        for request, error in plan.rejected:
+            if not request.future.done():
+                request.future.set_exception(error)
+        if plan.rows and self._hub.active:
+            self._hub.publish([event for _, stored in plan.accepted for event in stored])
 
-    async def _after_failure(self, connection: AsyncConnection) -> None:
+    async def _after_failure(self) -> None:
         # The database may hold other than we believe (another writer?), and a failed
         # COMMIT can leave the driver connection mid-transaction: forget the caches and
         # replace the connection (SQLAlchemy reconnects on its next use).
         self._head = None
-        self._versions.clear()
-        self._insert = None
-        with contextlib.suppress(SQLAlchemyError):
-            await connection.invalidate()
+        self._streams.clear()
+        self._session = None
+        if self._connection is not None:
+            with contextlib.suppress(SQLAlchemyError):
+                await self._connection.invalidate()
 
-    async def _load_caches(self, connection: AsyncConnection, batch: list[_Append]) -> None:
-        if self._head is None:
-            self._head = (await connection.execute(_HEAD)).scalar_one()
-        versions = self._versions
-        missing = list({r.stream for r in batch if r.stream not in versions})
-        for start in range(0, len(missing), _IN_CHUNK):
-            chunk = missing[start : start + _IN_CHUNK]
-            query = (
-                select(events.c.stream, func.max(events.c.version))
-                .where(events.c.stream.in_(chunk))
-                .group_by(events.c.stream)
-            )
-            found = {row[0]: row[1] for row in await connection.execute(query)}
-            for stream in chunk:
-                versions[stream] = found.get(stream, 0)
+    async def _load_caches(self, session: WriteSession, batch: list[_Append]) -> None:
+        streams = self._streams
+        missing = list({r.stream: None for r in batch if r.stream not in streams})
+        if self._head is not None and not missing:
+            return
+        # The writer is the only one: what it reads now stays true until it writes.
+        head, found = await session.load(missing)
+        self._head = head
+        streams.update(found)
 
     def _plan(self, batch: list[_Append]) -> _Plan:
         # Pure Python: decide each request against the versions as they will be after
-        # the earlier requests of the batch, and build the rows.
+        # the earlier requests of the batch, and build the rows and stored events with
+        # their hashes (eventstore.chain.link, inlined: this loop runs for every event
+        # at group-commit rates).
         assert self._head is not None
-        seq = self._head
+        seq, last_hash = self._head
         micros = time.time_ns() // 1000
-        versions = self._versions
-        in_batch: dict[str, int] = {}
-        accepted: list[tuple[_Append, int, int]] = []
-        rejected: list[tuple[_Append, ConcurrencyError]] = []
+        recorded_at = from_micros(micros)
+        streams = self._streams
+        in_batch: dict[str, StreamHead] = {}
+        accepted: list[tuple[_Append, list[StoredEvent]]] = []
+        rejected: list[tuple[_Append, ConcurrencyError | ValueError]] = []
         rows: list[Row] = []
+        add_row = rows.append
+        new_stored = tuple.__new__  # StoredEvent's own __new__ without its keyword handling.
+        sha256, pack, join = hashlib.sha256, HEADER.pack, b"".join
         for request in batch:
             stream = request.stream
-            version = in_batch.get(stream)
-            if version is None:
-                version = versions[stream]
+            version, stream_hash = in_batch.get(stream) or streams[stream]
             expected = request.expected_version
             if expected != ANY_VERSION and expected != version:
                 rejected.append((request, ConcurrencyError(stream, expected, version)))
                 continue
-            accepted.append((request, seq + 1, version + 1))
-            for event in request.events:
-                seq += 1
-                version += 1
-                rows.append((seq, stream, version, event.type, event.data, micros))
-            in_batch[stream] = version
-        return _Plan(accepted, rejected, rows, seq, in_batch, from_micros(micros))
+            before = seq, last_hash, len(rows)
+            stored: list[StoredEvent] = []
+            try:
+                stream_bytes = stream.encode()
+                n_stream = len(stream_bytes)
+                for event in request.events:
+                    seq += 1
+                    version += 1
+                    type_, data = event.type, event.data
+                    type_bytes = type_.encode()
+                    header = pack(seq, version, micros, n_stream, len(type_bytes), len(data))
+                    stream_hash = last_hash = sha256(
+                        join((last_hash, stream_hash, header, stream_bytes, type_bytes, data))
+                    ).digest()
+                    add_row((seq, stream, version, type_, data, micros, last_hash))
+                    stored.append(
+                        new_stored(
+                            StoredEvent, (seq, stream, version, type_, data, recorded_at, last_hash)
+                        )
+                    )
+            except UnicodeEncodeError as exc:
+                # A lone surrogate: SQLite could not store the name either.
+                seq, last_hash, n_rows = before
+                del rows[n_rows:]
+                rejected.append(
+                    (request, ValueError(f"stream or event type is not valid Unicode: {exc}"))
+                )
+                continue
+            accepted.append((request, stored))
+            in_batch[stream] = (version, stream_hash)
+        return _Plan(accepted, rejected, rows, Head(seq, last_hash), in_batch)

@@ -68,6 +68,8 @@ class OperationState:
     suspension: ExtendedStatus | None = None
     # Calls in flight when the executive restarted; nothing runs them until a resume.
     orphaned_calls: set[str] = field(default_factory=set)
+    # The last world checkpoint of the run (simulated cells), folded from WorldCheckpointed.
+    world_checkpoint: ev.WorldCheckpointed | None = None
     history: list[int] = field(default_factory=list)  # every state the stream recorded
 
     @property
@@ -177,6 +179,10 @@ def _recovered(s: OperationState, e: ev.OperationRecovered) -> None:
     s.orphaned_calls = {c.call_id for c in e.interrupted if c.repeatable}
 
 
+def _world_checkpointed(s: OperationState, e: ev.WorldCheckpointed) -> None:
+    s.world_checkpoint = e
+
+
 def _reset(s: OperationState, e: ev.OperationReset) -> None:
     assert s.index is not None
     s.run.reset_run(s.index, keep_blackboard=e.keep_blackboard)
@@ -188,6 +194,7 @@ def _reset(s: OperationState, e: ev.OperationReset) -> None:
     s.execution_time = None
     s.running_since = None
     s.execution_mode = ExecutionMode.EXECUTION_MODE_UNSPECIFIED
+    s.world_checkpoint = None
 
 
 def _deleted(s: OperationState, e: ev.OperationDeleted) -> None:
@@ -201,6 +208,7 @@ _EVOLVERS = {
     ev.OperationResumed: _resumed,
     ev.OperationReset: _reset,
     ev.OperationRecovered: _recovered,
+    ev.WorldCheckpointed: _world_checkpointed,
     ev.NodeDecoratorsChanged: _decorators_changed,
     ev.OperationDeleted: _deleted,
 }

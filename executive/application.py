@@ -11,6 +11,7 @@ import asyncio
 import uuid
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import (
@@ -36,6 +37,9 @@ from executive.operation import Decide, Operation
 from executive.recovery import RecoveryPolicy
 from executive.snapshots import SnapshotBook
 from skills import SkillRegistry
+
+if TYPE_CHECKING:
+    from executive.world import WorldHost  # imports pydrake
 
 S = run_metadata_pb2.RunMetadata.State
 Clock = Callable[[], timestamp_pb2.Timestamp]
@@ -91,8 +95,10 @@ class Executive:
         config: ExecutiveConfig = ExecutiveConfig(),
         clock: Clock = system_clock,
         new_name: Callable[[], str] = lambda: str(uuid.uuid4()),
+        world: WorldHost | None = None,
     ) -> None:
         self.store = store
+        self.world = world  # the simulated cell, when this executive has one
         self.skills = skills
         self.config = config
         self._clock = clock
@@ -136,7 +142,9 @@ class Executive:
         await asyncio.gather(*(op.close() for op in self._operations.values()))
 
     def _operation(self, state: OperationState) -> Operation:
-        return Operation(state, store=self.store, skills=self.skills, clock=self._clock)
+        return Operation(
+            state, store=self.store, skills=self.skills, clock=self._clock, world=self.world
+        )
 
     # -- queries -------------------------------------------------------------------------------
 
@@ -215,7 +223,19 @@ class Executive:
         record.reason = exc.message
         await self.store.append(EXECUTIVE_STREAM, codec.encode_all([record]), ANY_VERSION)
 
-    async def start_operation(self, name: str, request: Message, actor: Actor) -> Operation:
+    async def start_operation(
+        self, name: str, request: executive_service_pb2.StartOperationRequest, actor: Actor
+    ) -> Operation:
+        if request.scene_id and (self.world is None or not self.world.has_scene(request.scene_id)):
+            known = ", ".join(self.world.scene_names()) if self.world else "none: no simulation"
+            error = InvalidRequestError(f"scene_id: no scene {request.scene_id!r} (known: {known})")
+            op = self._operations.get(name)
+            record = actor.record("StartOperation", request)
+            if op is None:
+                await self.record_rejection(record, error)
+            else:
+                await op.record_rejection(record, error)
+            raise error
         return await self.command(
             name,
             "StartOperation",

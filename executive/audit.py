@@ -46,6 +46,7 @@ def logged_event(record: StoredEvent) -> LoggedEvent:
         type=record.type,
         recorded_at=recorded_at,
         data=any_pb2.Any(type_url=TYPE_URL_PREFIX + full_name, value=record.data),
+        hash=record.hash,
     )
 
 
@@ -58,6 +59,7 @@ def stored_event(event: LoggedEvent) -> StoredEvent:
         type=event.type,
         data=event.data.value,
         recorded_at=event.recorded_at.ToDatetime(tzinfo=UTC),
+        hash=event.hash,
     )
 
 

@@ -36,6 +36,7 @@ from skills import SkillCanceled, SkillContext, SkillError, SkillRegistry, skill
 
 if TYPE_CHECKING:
     from executive.application import Clock
+    from executive.world import WorldHost  # imports pydrake: only where a world is used
 
 S = run_metadata_pb2.RunMetadata.State
 ExecutionMode = executive_execution_mode_pb2.ExecutionMode
@@ -53,11 +54,18 @@ class Operation:
     """A live operation and the tasks running its skills."""
 
     def __init__(
-        self, state: OperationState, *, store: Recorder, skills: SkillRegistry, clock: Clock
+        self,
+        state: OperationState,
+        *,
+        store: Recorder,
+        skills: SkillRegistry,
+        clock: Clock,
+        world: WorldHost | None = None,
     ) -> None:
         self.state = state
         self._store = store
         self._skills = skills
+        self._world = world
         self._clock = clock
         self._lock = asyncio.Lock()
         self._changed = asyncio.Condition()
@@ -121,9 +129,21 @@ class Operation:
                 await self._commit([record], applied=False)
                 raise
             record.accepted = True
+            orphans = set(self.state.orphaned_calls)
             await self._commit([record, *events], applied=False)
+            if any(isinstance(e, ev.OperationStarted) for e in events) and self._uses_world():
+                await self._prepare_world()
+            if orphans and any(isinstance(e, ev.OperationResumed) for e in events):
+                await self._restore_world_after_recovery()
             self._dispatch(events)
             await self._advance_locked()
+
+    async def record_rejection(self, record: ev.CommandRecorded, error: ExecutiveError) -> None:
+        """Log a command refused before it reached a decider (e.g. an unknown scene)."""
+        record.accepted = False
+        record.code = error.grpc_code
+        record.reason = error.message
+        await self.record_only(record)
 
     async def record_only(self, record: ev.CommandRecorded) -> None:
         async with self._lock:
@@ -218,6 +238,8 @@ class Operation:
         if s.state == S.SUSPENDING and not s.run.calls_in_flight():
             for event in suspend_events(s.run, now):
                 emit(event)
+            if self._world is not None and self._world.built and self._uses_world():
+                emit(self._checkpoint(ev.WorldCheckpointed.REASON_SUSPENDED))
             emit(transition(s, S.SUSPENDED, now, reason="every running node has finished"))
         return out
 
@@ -295,8 +317,67 @@ class Operation:
                 if abandoned is not None:
                     abandoned[0].cancel()
 
+    # -- the simulated world ------------------------------------------------------------------
+
+    def _uses_world(self) -> bool:
+        """Whether this run drives the simulated world (a task of it calls such a skill)."""
+        if self._world is None or self.state.index is None:
+            return False
+        for info in self.state.index.nodes.values():
+            if info.kind == "task":
+                skill_id = info.node.task.call_behavior.skill_id
+                if skill_id in self._skills and self._skills.get(skill_id).uses_world:
+                    return True
+        return False
+
+    async def _prepare_world(self) -> None:
+        """PREPARING: load the run's scene (or carry the world over) and checkpoint it; a world
+        that cannot be built fails the run."""
+        assert self._world is not None and self.state.started is not None
+        started = self.state.started
+        host = self._world
+        try:
+            if host.inline:
+                host.prepare(started.scene_id, started.simulation_mode)
+            else:
+                await asyncio.to_thread(host.prepare, started.scene_id, started.simulation_mode)
+        except Exception as exc:
+            log.exception("cannot prepare the world")
+            status = node_status(
+                f"the simulated world cannot be built: {exc}",
+                tree_id=self.state.tree.tree_id,
+                node_id=self.state.root[1],
+            )
+            await self._commit([self._failure(self._clock(), status)], applied=False)
+            return
+        await self._commit([self._checkpoint(ev.WorldCheckpointed.REASON_START)], applied=False)
+
+    async def _restore_world_after_recovery(self) -> None:
+        """Before interrupted sim skills run again, the world goes back to the last checkpoint
+        the log has (the state after the last finished skill)."""
+        checkpoint = self.state.world_checkpoint
+        if checkpoint is None or self._world is None or not self._uses_world():
+            return
+        if self._world.inline:
+            self._world.restore(checkpoint.snapshot)
+        else:
+            await asyncio.to_thread(self._world.restore, checkpoint.snapshot)
+        restored = self._checkpoint(ev.WorldCheckpointed.REASON_RESTORED)
+        await self._commit([restored], applied=False)
+
+    def _checkpoint(self, reason: int, call_id: str = "") -> ev.WorldCheckpointed:
+        assert self._world is not None
+        return ev.WorldCheckpointed(
+            reason=reason, call_id=call_id, snapshot=self._world.snapshot(), at=self._clock()
+        )
+
+    # -- skills --------------------------------------------------------------------------------
+
     def start_call(self, call: SkillCall) -> None:
         context = SkillContext(call_id=call.call_id, skill_id=call.skill_id)
+        skill = self._skills.get(call.skill_id) if call.skill_id in self._skills else None
+        if skill is not None and skill.uses_world and self._world is not None:
+            context.world = self._world.current()
         if call.cancel_requested:
             context.cancel_requested.set()
         task = asyncio.create_task(
@@ -319,7 +400,11 @@ class Operation:
                 return  # abandoned (ForceAbandonOperation) while the skill ran
             finished.at.CopyFrom(self._clock())
             self._calls.pop(call.call_id, None)
-            await self._commit([finished], applied=False)
+            events: list[Message] = [finished]
+            if context.world is not None:
+                reason = ev.WorldCheckpointed.REASON_SKILL_FINISHED
+                events.append(self._checkpoint(reason, call.call_id))
+            await self._commit(events, applied=False)
             await self._advance_locked()
 
     async def _call_skill(self, call: SkillCall, context: SkillContext) -> ev.SkillCallFinished:

@@ -10,6 +10,7 @@ import signal
 import threading
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import grpc
 
@@ -18,6 +19,9 @@ from executive.application import Executive, ExecutiveConfig
 from executive.recovery import RecoveryPolicy
 from executive.service.server import build_server
 from skills import SkillRegistry, builtin_skills
+
+if TYPE_CHECKING:
+    from executive.world import WorldHost
 
 log = logging.getLogger("executive")
 
@@ -29,16 +33,40 @@ class ServeConfig:
     max_operations: int = 1
     test_skills: bool = False  # also register the misbehaving skills of skills.testing
     on_recovery: RecoveryPolicy = RecoveryPolicy.SUSPEND
+    sim: bool = True  # offer the simulated cell and its sim.* skills
+    scene: str = "pick_and_place"  # the world before any run names a scene
+    meshcat: bool = False  # serve a live 3D view on localhost (paced at real time)
 
 
-def default_skills(*, test_skills: bool = False) -> SkillRegistry:
+def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
     registry = SkillRegistry(builtin_skills())
+    if world is not None:
+        from skills.sim import sim_skills
+
+        for skill in sim_skills(world.current):
+            registry.register(skill)
     if test_skills:
         from skills.testing import test_skills as extra
 
         for skill in extra():
             registry.register(skill)
     return registry
+
+
+def _world_host(config: ServeConfig) -> WorldHost | None:
+    if not config.sim:
+        return None
+    from executive.world import WorldHost  # pydrake loads only for an executive with a cell
+
+    if config.meshcat:
+        from sim.view import start_meshcat
+
+        # A live view is stepped on the event loop's thread (Meshcat's), paced at real time.
+        meshcat = start_meshcat()
+        print(f"meshcat: {meshcat.web_url()}", flush=True)
+        return WorldHost(config.scene, meshcat=meshcat, realtime_rate=1.0)
+    # Stepping in a worker thread keeps the gRPC server answering while the arm moves.
+    return WorldHost(config.scene, run_in_thread=True)
 
 
 @dataclass
@@ -67,9 +95,11 @@ async def start_executive(
     except EventStoreError as exc:
         raise StorageError(f"cannot open the event log {config.db}: {exc}") from exc
     try:
+        world = _world_host(config)
         app = Executive(
             store,
-            skills or default_skills(test_skills=config.test_skills),
+            skills or default_skills(test_skills=config.test_skills, world=world),
+            world=world,
             config=ExecutiveConfig(
                 max_operations=config.max_operations, on_recovery=config.on_recovery
             ),

@@ -6,19 +6,25 @@ runtime type annotations, so this module must not use `from __future__ import an
 
 import dataclasses
 import math
+import re
 from pathlib import Path
 
-from pydrake.common.yaml import yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from sim.models import MODELS_DIR
 
 SCENES_DIR = Path(__file__).resolve().parent / "scenes"
+SCENE_NAME = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
 CONTACT_MODELS = ("hydroelastic_with_fallback", "hydroelastic", "point")
 APPROXIMATIONS = ("lagged", "sap", "similar")
 
 
 class SceneError(ValueError):
     """A scene file is missing or inconsistent."""
+
+
+class SceneExistsError(SceneError):
+    """Saving would replace an existing scene file."""
 
 
 @dataclasses.dataclass
@@ -64,7 +70,7 @@ class Scene:
     name: str = ""
     settings: Settings = dataclasses.field(default_factory=Settings)
     arm_home: list[float] = dataclasses.field(
-        default_factory=lambda: [0.0, 0.3, 0.0, -1.5, 0.0, 1.3, 0.0]
+        default_factory=lambda: [0.0, 0.3, 0.0, 1.5, 0.0, 1.3, 0.0]
     )
     objects: list[SceneObject] = dataclasses.field(default_factory=list)
     places: dict[str, Place] = dataclasses.field(default_factory=dict)
@@ -123,3 +129,20 @@ def load_scene(name_or_path: str | Path) -> Scene:
     except RuntimeError as e:
         raise SceneError(f"{path.name}: {e}") from None
     return scene.validate()
+
+
+def list_scenes(folder: Path = SCENES_DIR) -> list[Scene]:
+    """Every scene file in `folder`, by name."""
+    return [load_scene(path) for path in sorted(folder.glob("*.yaml"))]
+
+
+def save_scene(scene: Scene, folder: Path = SCENES_DIR, *, overwrite: bool = False) -> Path:
+    """Write `scene` as `<folder>/<scene.name>.yaml`; refuses to replace a file unless asked."""
+    if not SCENE_NAME.match(scene.name):
+        raise SceneError(f"scene name {scene.name!r}: use 1-64 letters, digits, '_' or '-'")
+    scene.validate()
+    path = folder / f"{scene.name}.yaml"
+    if path.exists() and not overwrite:
+        raise SceneExistsError(f"scene {scene.name!r} exists already ({path.name})")
+    path.write_text(f"# Saved from a running world.\n{yaml_dump_typed(scene)}")
+    return path

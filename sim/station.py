@@ -34,6 +34,7 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from sim.models import MODELS_DIR
+from sim.models.generate import FINGER_TRAVEL
 from sim.scene import Scene
 
 PACKAGE = "executive_sim"  # package://executive_sim/... resolves to sim/models/
@@ -104,8 +105,11 @@ class Station:
 def _slice(plant: MultibodyPlant, instance: ModelInstanceIndex) -> slice:
     """Where an instance's joints sit in q (its joints are contiguous in the tree)."""
     starts = [plant.get_joint(j).position_start() for j in plant.GetJointIndices(instance)]
-    starts = [s for s, j in zip(starts, plant.GetJointIndices(instance), strict=True)
-              if plant.get_joint(j).num_positions() == 1]
+    starts = [
+        s
+        for s, j in zip(starts, plant.GetJointIndices(instance), strict=True)
+        if plant.get_joint(j).num_positions() == 1
+    ]
     lo = min(starts)
     assert sorted(starts) == list(range(lo, lo + len(starts))), "joints not contiguous in q"
     return slice(lo, lo + len(starts))
@@ -126,6 +130,9 @@ def build_station(scene: Scene, mode: Mode, meshcat: Meshcat | None = None) -> S
         time_step=s.time_step,
         discrete_contact_approximation=s.discrete_contact_approximation,
         contact_model=s.contact_model,
+        # Sampled output ports keep an abstract copy of the last step's results in the state;
+        # without them the plant's whole state is q and v, which is what a snapshot holds.
+        use_sampled_output_ports=False,
     )
     plant, scene_graph = AddMultibodyPlant(config, builder)
     parser = make_parser(plant)
@@ -145,8 +152,6 @@ def build_station(scene: Scene, mode: Mode, meshcat: Meshcat | None = None) -> S
         for index in plant.GetJointActuatorIndices(instance):
             actuator: JointActuator = plant.get_mutable_joint_actuator(index)
             actuator.set_controller_gains(gains)
-
-    from sim.models.generate import FINGER_TRAVEL
 
     q_arm0 = np.array(scene.arm_home, dtype=float)
     q_grip0 = np.full(2, FINGER_TRAVEL)
@@ -168,8 +173,20 @@ def build_station(scene: Scene, mode: Mode, meshcat: Meshcat | None = None) -> S
     context = simulator.get_mutable_context() if simulator else diagram.CreateDefaultContext()
     plant_context = plant.GetMyMutableContextFromRoot(context)
     station = Station(
-        scene, mode, diagram, plant, scene_graph, arm, gripper, bodies, context, plant_context,
-        arm_source, gripper_source, simulator, visualizer,
+        scene,
+        mode,
+        diagram,
+        plant,
+        scene_graph,
+        arm,
+        gripper,
+        bodies,
+        context,
+        plant_context,
+        arm_source,
+        gripper_source,
+        simulator,
+        visualizer,
     )
     q = plant.GetPositions(plant_context)
     q[station.arm_q_slice()] = q_arm0

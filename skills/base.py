@@ -85,6 +85,9 @@ class Skill(ABC):
     return_type: ClassVar[type[Message] | None] = None
     # Whether running the skill again after an interruption is safe (at-least-once recovery).
     safely_repeatable: ClassVar[bool] = True
+    # Whether the skill acts on the simulated world (`SkillContext.world`): the executive then
+    # prepares the world when a run starts and checkpoints it after each call.
+    uses_world: ClassVar[bool] = False
 
     @abstractmethod
     async def execute(self, parameters: Message | None, context: SkillContext) -> Message | None:

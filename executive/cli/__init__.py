@@ -13,10 +13,36 @@ from types import ModuleType
 import grpc
 
 from eventstore import EventStoreError
-from executive.cli import controls, export, fork, log, ops, replay, run, runs, serve, verify
+from executive.cli import (
+    controls,
+    export,
+    fork,
+    log,
+    ops,
+    recording,
+    replay,
+    run,
+    runs,
+    serve,
+    verify,
+    world,
+)
 from executive.cli._common import errors
 
-COMMANDS: list[ModuleType] = [serve, run, ops, controls, log, runs, replay, fork, export, verify]
+COMMANDS: list[ModuleType] = [
+    serve,
+    run,
+    ops,
+    controls,
+    world,
+    recording,
+    log,
+    runs,
+    replay,
+    fork,
+    export,
+    verify,
+]
 
 
 def build_parser() -> argparse.ArgumentParser:

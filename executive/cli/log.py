@@ -8,6 +8,7 @@ import json
 import sys
 from pathlib import Path
 
+from executive.cli import log_view
 from executive.cli._common import DEFAULT_DB
 
 
@@ -19,6 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     e.add_argument("--stream", help="only this stream (e.g. operation-NAME)")
     e.add_argument("-o", "--output", help="file to write (default: standard output)")
     e.set_defaults(handler=cmd_log_export)
+    log_view.register_log(log_sub)  # show, tail
 
 
 async def _export(db: str, stream: str | None, out: object) -> int:

@@ -39,6 +39,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="suspend after every node; on a terminal you step interactively, otherwise the run "
         "stops at the first suspension (continue with `executive ops step|next|continue`)",
     )
+    p.add_argument("--scene", default="", help="scene to start from (sim runs; default: as left)")
+    p.add_argument(
+        "--sim-mode",
+        choices=["reality", "preview", "fast-preview"],
+        default="reality",
+        help="REALITY = contact physics; PREVIEW / FAST_PREVIEW = kinematic (default %(default)s)",
+    )
+    p.add_argument("--recording", help="sim runs: also write the run as a 3D HTML page here")
     p.set_defaults(handler=cmd_run)
 
 
@@ -85,9 +93,20 @@ def _outcome(op: operations_pb2.Operation) -> int:
     return 1 if state != S.SUSPENDED else 0
 
 
+SIM_MODES = {
+    "reality": executive_execution_mode_pb2.SIMULATION_MODE_REALITY,
+    "preview": executive_execution_mode_pb2.SIMULATION_MODE_PREVIEW,
+    "fast-preview": executive_execution_mode_pb2.SIMULATION_MODE_FAST_PREVIEW,
+}
+
+
 def _run_on(
-    address: str, tree: behavior_tree_pb2.BehaviorTree, timeout: float, step_wise: bool = False
-) -> int:
+    address: str,
+    tree: behavior_tree_pb2.BehaviorTree,
+    timeout: float,
+    step_wise: bool = False,
+    **start_options: object,
+) -> tuple[int, str]:
     with ExecutiveClient(address) as client:
         for existing in client.list():
             if state_of(existing) in STOPPED or state_of(existing) == S.ACCEPTED:
@@ -95,7 +114,7 @@ def _run_on(
                 client.delete(existing.name)
         op = client.create(tree)
         mode = executive_execution_mode_pb2.EXECUTION_MODE_STEP_WISE if step_wise else 0
-        client.start(op.name, execution_mode=mode)
+        client.start(op.name, execution_mode=mode, **start_options)
         while True:
             op = _wait_with_progress(client, op.name, timeout)
             if not (step_wise and state_of(op) == S.SUSPENDED and sys.stdin.isatty()):
@@ -110,7 +129,7 @@ def _run_on(
             client.resume(op.name, _RESUME.get(choice, Resume.STEP))
         if state_of(op) == S.SUSPENDED:
             describe_stop(op)
-        return _outcome(op)
+        return _outcome(op), op.name
 
 
 _RESUME = {
@@ -135,8 +154,22 @@ def _wait_with_progress(
 def cmd_run(args: argparse.Namespace) -> int:
     tree = read_tree(args.tree)
     if args.server:
-        return _run_on(args.server, tree, args.timeout, args.step_wise)
+        if args.recording:
+            raise SystemExit("--recording needs the log: run embedded (without --server)")
+        code, _ = _run_on(args.server, tree, args.timeout, args.step_wise, **_start_options(args))
+        return code
     config = ServeConfig(db=Path(args.db), listen="127.0.0.1:0")
     with EmbeddedExecutive(config) as embedded:
         console.print(f"embedded executive on {embedded.address}, log {args.db}")
-        return _run_on(embedded.address, tree, args.timeout, args.step_wise)
+        code, name = _run_on(
+            embedded.address, tree, args.timeout, args.step_wise, **_start_options(args)
+        )
+    if args.recording:
+        from executive.cli.recording import cmd_recording
+
+        cmd_recording(argparse.Namespace(operation=name, output=args.recording, db=args.db))
+    return code
+
+
+def _start_options(args: argparse.Namespace) -> dict[str, object]:
+    return {"scene_id": args.scene, "simulation_mode": SIM_MODES[args.sim_mode]}

@@ -33,6 +33,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="what happens to a run the executive finds interrupted when it starts (default "
         "%(default)s: a robot never moves after a crash until an operator resumes it)",
     )
+    p.add_argument("--scene", default="pick_and_place", help="the world before a run names one")
+    p.add_argument("--no-sim", action="store_true", help="no simulated cell, no sim.* skills")
+    p.add_argument(
+        "--meshcat", action="store_true", help="serve a live 3D view of the cell on localhost"
+    )
     p.set_defaults(handler=cmd_serve)
 
 
@@ -43,6 +48,9 @@ def cmd_serve(args: argparse.Namespace) -> int:
         max_operations=args.max_operations,
         test_skills=args.test_skills,
         on_recovery=RecoveryPolicy(args.on_recovery),
+        sim=not args.no_sim,
+        scene=args.scene,
+        meshcat=args.meshcat,
     )
     asyncio.run(serve(config))
     return 0

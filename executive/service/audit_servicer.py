@@ -53,7 +53,7 @@ class AuditServicer(pb_grpc.AuditServicer):
     async def VerifyLog(
         self, request: pb.VerifyLogRequest, context: grpc.aio.ServicerContext
     ) -> pb.VerifyLogResponse:
-        return await integrity.verify(self.app.store, expect_head=request.expect_head)
+        return await integrity.verify(self.app.store, request)
 
     @translate_errors
     async def ForkRun(
@@ -62,6 +62,7 @@ class AuditServicer(pb_grpc.AuditServicer):
         record = actor_of(context).record("ForkRun", request)
         try:
             moment = await timetravel.moment(self.app.store, request.name, request.seq)
+            timetravel.check_forkable(moment)  # before the room check: say what is wrong first
         except ExecutiveError as exc:
             await self.app.record_rejection(record, exc)
             raise

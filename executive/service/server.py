@@ -52,12 +52,20 @@ async def build_server(app: Executive, address: str) -> tuple[grpc.aio.Server, i
         SkillCatalogServicer(app.skills), server
     )
     audit_pb2_grpc.add_AuditServicer_to_server(AuditServicer(app), server)
+    names = list(SERVICE_NAMES)
+    if app.world is not None:
+        from executive_pb.executive.v1 import sim_pb2, sim_pb2_grpc
+
+        from executive.service.world_servicer import WorldServicer
+
+        sim_pb2_grpc.add_WorldServicer_to_server(WorldServicer(app.world), server)
+        names.append(sim_pb2.DESCRIPTOR.services_by_name["World"].full_name)
     health_servicer = health.aio.HealthServicer()
     health_pb2_grpc.add_HealthServicer_to_server(health_servicer, server)
-    for name in (*SERVICE_NAMES, ""):
+    for name in (*names, ""):
         await health_servicer.set(name, health_pb2.HealthCheckResponse.SERVING)
     reflection.enable_server_reflection(
-        (*SERVICE_NAMES, health.SERVICE_NAME, reflection.SERVICE_NAME), server
+        (*names, health.SERVICE_NAME, reflection.SERVICE_NAME), server
     )
     port = server.add_insecure_port(address)
     if port == 0:

@@ -1,4 +1,5 @@
-"""For every prefix of a recorded log, recovery gives a legal state and a resumable operation.
+"""For every prefix of a recorded log (ending at a commit), recovery gives a legal state and a
+resumable operation.
 
 A real run is recorded once (through the real server). Each example writes a prefix of its
 stream into a fresh SQLite log, as if the executive had died right after that commit, starts an
@@ -13,12 +14,13 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import executive_service_pb2 as pb
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from eventstore import NO_STREAM, NewEvent, StoredEvent, open_sqlite
-from executive import aggregate, lifecycle
+from executive import aggregate, codec, lifecycle
 from executive.aggregate import stream_name
 from executive.application import SYSTEM, Executive
 from executive.recovery import INTERRUPTED
@@ -40,8 +42,19 @@ TREE = root(
 )
 
 
+class Recorded:
+    """The recorded run (a plain class: hypothesis prints arguments, and would print every
+    field of a dataclass)."""
+
+    def __init__(self, name: str, events: list[StoredEvent], blackboard: dict) -> None:
+        self.name, self.events, self.blackboard = name, events, blackboard
+
+    def __repr__(self) -> str:
+        return f"<run {self.name}: {len(self.events)} events>"
+
+
 @pytest.fixture(scope="module")
-def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, list[StoredEvent], dict]:
+def recorded(tmp_path_factory: pytest.TempPathFactory) -> Recorded:
     cell = Cell(tmp_path_factory.mktemp("rec") / "full.db")
     try:
         op = cell.client.create(tree(TREE))
@@ -54,17 +67,25 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, list[Stored
             async with await open_sqlite(cell.db) as store:
                 return await store.read_stream(stream_name(op.name))
 
-        return op.name, asyncio.run(read()), final
+        return Recorded(op.name, asyncio.run(read()), final)
     finally:
         cell.close()
 
 
-async def _recover_and_finish(db: Path, name: str, events: list[StoredEvent]) -> tuple[int, dict]:
+async def _recover_and_finish(
+    db: Path, name: str, events: list[StoredEvent]
+) -> tuple[int, dict] | None:
+    """The final state and blackboard after recovering from `events` and driving the operation
+    on; None if the prefix ends before the operation existed (inside its CreateOperation)."""
     async with await open_sqlite(db) as store:
         await store.append(stream_name(name), [NewEvent(e.type, e.data) for e in events], NO_STREAM)
         app = Executive(store, default_skills())
         await app.start()
         try:
+            if not app.list():
+                created = [codec.decode(e) for e in events]
+                assert not any(isinstance(e, ev.OperationStateChanged) for e in created)
+                return None
             op = app.get(name)
             s = op.committed_state()
             assert s.state not in INTERRUPTED, S.Name(s.state)
@@ -101,13 +122,26 @@ async def _recover_and_finish(db: Path, name: str, events: list[StoredEvent]) ->
 @settings(
     max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
-@given(data=st.data())
-def test_every_prefix_recovers_to_a_legal_resumable_state(recorded, data) -> None:  # type: ignore[no-untyped-def]
-    name, events, final = recorded
-    k = data.draw(st.integers(min_value=2, max_value=len(events)), label="prefix length")
+@given(cut=st.integers(min_value=0, max_value=10_000))
+def test_every_prefix_recovers_to_a_legal_resumable_state(recorded, cut: int) -> None:  # type: ignore[no-untyped-def]
+    name, events, final = recorded.name, recorded.events, recorded.blackboard
+    # A crash falls between commits (SQLite commits atomically; tests/crash shows a torn tail
+    # is rolled back), so the prefixes end at commit boundaries: the events of one commit share
+    # their recorded_at. The run's length varies with timing, so the strategy draws a number
+    # that does not depend on it (hypothesis replays stored examples) and maps it onto them.
+    ends = [
+        i + 1
+        for i in range(len(events))
+        if i + 1 == len(events) or events[i + 1].recorded_at != events[i].recorded_at
+    ]
+    k = ends[cut % len(ends)]
     with tempfile.TemporaryDirectory() as tmp:
-        end, values = asyncio.run(_recover_and_finish(Path(tmp) / "p.db", name, events[:k]))
+        outcome = asyncio.run(_recover_and_finish(Path(tmp) / "p.db", name, events[:k]))
+    if outcome is None:
+        return
+    end, values = outcome
     assert end == S.SUCCEEDED
     from tests.trees import py
 
-    assert {key: py(v) for key, v in values.items()} == final
+    got = {key: py(v) for key, v in values.items()}
+    assert got == final, (k, sorted(got.items()), sorted(final.items()))

@@ -30,7 +30,7 @@ from google.protobuf import any_pb2 as google_dot_protobuf_dot_any__pb2
 from google.protobuf import timestamp_pb2 as google_dot_protobuf_dot_timestamp__pb2
 
 
-DESCRIPTOR = _descriptor_pool.Default().AddSerializedFile(b'\n%executive_pb/executive/v1/audit.proto\x12\x0c\x65xecutive.v1\x1a&executive_pb/executive/v1/events.proto\x1a\x39\x65xecutive_pb/intrinsic/executive/blackboard_service.proto\x1a\x33\x65xecutive_pb/intrinsic/executive/run_metadata.proto\x1a#google/longrunning/operations.proto\x1a\x19google/protobuf/any.proto\x1a\x1fgoogle/protobuf/timestamp.proto\"\x7f\n\x0fOperationForked\x12\x18\n\x10source_operation\x18\x01 \x01(\t\x12\x12\n\nsource_seq\x18\x02 \x01(\x03\x12\x16\n\x0esource_version\x18\x03 \x01(\x03\x12&\n\x02\x61t\x18\x04 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\"_\n\x13StreamEventsRequest\x12\x10\n\x08\x66rom_seq\x18\x01 \x01(\x03\x12\x0f\n\x07streams\x18\x02 \x03(\t\x12\x15\n\rstream_prefix\x18\x03 \x01(\t\x12\x0e\n\x06\x66ollow\x18\x04 \x01(\x08\"\x9e\x01\n\x0bLoggedEvent\x12\x0b\n\x03seq\x18\x01 \x01(\x03\x12\x0e\n\x06stream\x18\x02 \x01(\t\x12\x0f\n\x07version\x18\x03 \x01(\x03\x12\x0c\n\x04type\x18\x04 \x01(\t\x12/\n\x0brecorded_at\x18\x05 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12\"\n\x04\x64\x61ta\x18\x06 \x01(\x0b\x32\x14.google.protobuf.Any\"\xe5\x03\n\x03Run\x12\x0c\n\x04name\x18\x01 \x01(\t\x12\x11\n\ttree_name\x18\x02 \x01(\t\x12;\n\x05state\x18\x03 \x01(\x0e\x32,.intrinsic_proto.executive.RunMetadata.State\x12\x0f\n\x07\x64\x65leted\x18\x04 \x01(\x08\x12.\n\ncreated_at\x18\x05 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12.\n\nstart_time\x18\x06 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12,\n\x08\x65nd_time\x18\x07 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12\'\n\ncreated_by\x18\x08 \x01(\x0b\x32\x13.executive.v1.Actor\x12\'\n\nstarted_by\x18\t \x01(\x0b\x32\x13.executive.v1.Actor\x12\x11\n\tfirst_seq\x18\n \x01(\x03\x12\x10\n\x08last_seq\x18\x0b \x01(\x03\x12\x0e\n\x06\x65vents\x18\x0c \x01(\x03\x12\x13\n\x0b\x66orked_from\x18\r \x01(\t\x12\x15\n\rforked_at_seq\x18\x0e \x01(\x03\x12.\n\ndeleted_at\x18\x0f \x01(\x0b\x32\x1a.google.protobuf.Timestamp\"\xcc\x01\n\x0fListRunsRequest\x12<\n\x06states\x18\x01 \x03(\x0e\x32,.intrinsic_proto.executive.RunMetadata.State\x12)\n\x05since\x18\x02 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12)\n\x05until\x18\x03 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12\x11\n\tpage_size\x18\x04 \x01(\x05\x12\x12\n\npage_token\x18\x05 \x01(\t\"L\n\x10ListRunsResponse\x12\x1f\n\x04runs\x18\x01 \x03(\x0b\x32\x11.executive.v1.Run\x12\x17\n\x0fnext_page_token\x18\x02 \x01(\t\",\n\x0fGetRunAtRequest\x12\x0c\n\x04name\x18\x01 \x01(\t\x12\x0b\n\x03seq\x18\x02 \x01(\x03\"\xef\x01\n\x05RunAt\x12\x0c\n\x04name\x18\x01 \x01(\t\x12\x0b\n\x03seq\x18\x02 \x01(\x03\x12\x0f\n\x07version\x18\x03 \x01(\x03\x12\x38\n\x08metadata\x18\x04 \x01(\x0b\x32&.intrinsic_proto.executive.RunMetadata\x12>\n\nblackboard\x18\x05 \x03(\x0b\x32*.intrinsic_proto.executive.BlackboardValue\x12\x0f\n\x07\x64\x65leted\x18\x06 \x01(\x08\x12/\n\x0brecorded_at\x18\x07 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\"\'\n\x10VerifyLogRequest\x12\x13\n\x0b\x65xpect_head\x18\x01 \x01(\t\"\x84\x01\n\x11VerifyLogResponse\x12\n\n\x02ok\x18\x01 \x01(\x08\x12\x16\n\x0e\x65vents_checked\x18\x02 \x01(\x03\x12\x10\n\x08head_seq\x18\x03 \x01(\x03\x12\x11\n\thead_hash\x18\x04 \x01(\t\x12\x15\n\rfirst_bad_seq\x18\x05 \x01(\x03\x12\x0f\n\x07problem\x18\x06 \x01(\t\"+\n\x0e\x46orkRunRequest\x12\x0c\n\x04name\x18\x01 \x01(\t\x12\x0b\n\x03seq\x18\x02 \x01(\x03\x32\xf8\x02\n\x05\x41udit\x12N\n\x0cStreamEvents\x12!.executive.v1.StreamEventsRequest\x1a\x19.executive.v1.LoggedEvent0\x01\x12I\n\x08ListRuns\x12\x1d.executive.v1.ListRunsRequest\x1a\x1e.executive.v1.ListRunsResponse\x12>\n\x08GetRunAt\x12\x1d.executive.v1.GetRunAtRequest\x1a\x13.executive.v1.RunAt\x12L\n\tVerifyLog\x12\x1e.executive.v1.VerifyLogRequest\x1a\x1f.executive.v1.VerifyLogResponse\x12\x46\n\x07\x46orkRun\x12\x1c.executive.v1.ForkRunRequest\x1a\x1d.google.longrunning.Operationb\x06proto3')
+DESCRIPTOR = _descriptor_pool.Default().AddSerializedFile(b'\n%executive_pb/executive/v1/audit.proto\x12\x0c\x65xecutive.v1\x1a&executive_pb/executive/v1/events.proto\x1a\x39\x65xecutive_pb/intrinsic/executive/blackboard_service.proto\x1a\x33\x65xecutive_pb/intrinsic/executive/run_metadata.proto\x1a#google/longrunning/operations.proto\x1a\x19google/protobuf/any.proto\x1a\x1fgoogle/protobuf/timestamp.proto\"\x7f\n\x0fOperationForked\x12\x18\n\x10source_operation\x18\x01 \x01(\t\x12\x12\n\nsource_seq\x18\x02 \x01(\x03\x12\x16\n\x0esource_version\x18\x03 \x01(\x03\x12&\n\x02\x61t\x18\x04 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\"_\n\x13StreamEventsRequest\x12\x10\n\x08\x66rom_seq\x18\x01 \x01(\x03\x12\x0f\n\x07streams\x18\x02 \x03(\t\x12\x15\n\rstream_prefix\x18\x03 \x01(\t\x12\x0e\n\x06\x66ollow\x18\x04 \x01(\x08\"\xac\x01\n\x0bLoggedEvent\x12\x0b\n\x03seq\x18\x01 \x01(\x03\x12\x0e\n\x06stream\x18\x02 \x01(\t\x12\x0f\n\x07version\x18\x03 \x01(\x03\x12\x0c\n\x04type\x18\x04 \x01(\t\x12/\n\x0brecorded_at\x18\x05 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12\"\n\x04\x64\x61ta\x18\x06 \x01(\x0b\x32\x14.google.protobuf.Any\x12\x0c\n\x04hash\x18\x07 \x01(\x0c\"\xe5\x03\n\x03Run\x12\x0c\n\x04name\x18\x01 \x01(\t\x12\x11\n\ttree_name\x18\x02 \x01(\t\x12;\n\x05state\x18\x03 \x01(\x0e\x32,.intrinsic_proto.executive.RunMetadata.State\x12\x0f\n\x07\x64\x65leted\x18\x04 \x01(\x08\x12.\n\ncreated_at\x18\x05 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12.\n\nstart_time\x18\x06 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12,\n\x08\x65nd_time\x18\x07 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12\'\n\ncreated_by\x18\x08 \x01(\x0b\x32\x13.executive.v1.Actor\x12\'\n\nstarted_by\x18\t \x01(\x0b\x32\x13.executive.v1.Actor\x12\x11\n\tfirst_seq\x18\n \x01(\x03\x12\x10\n\x08last_seq\x18\x0b \x01(\x03\x12\x0e\n\x06\x65vents\x18\x0c \x01(\x03\x12\x13\n\x0b\x66orked_from\x18\r \x01(\t\x12\x15\n\rforked_at_seq\x18\x0e \x01(\x03\x12.\n\ndeleted_at\x18\x0f \x01(\x0b\x32\x1a.google.protobuf.Timestamp\"\xcc\x01\n\x0fListRunsRequest\x12<\n\x06states\x18\x01 \x03(\x0e\x32,.intrinsic_proto.executive.RunMetadata.State\x12)\n\x05since\x18\x02 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12)\n\x05until\x18\x03 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12\x11\n\tpage_size\x18\x04 \x01(\x05\x12\x12\n\npage_token\x18\x05 \x01(\t\"L\n\x10ListRunsResponse\x12\x1f\n\x04runs\x18\x01 \x03(\x0b\x32\x11.executive.v1.Run\x12\x17\n\x0fnext_page_token\x18\x02 \x01(\t\",\n\x0fGetRunAtRequest\x12\x0c\n\x04name\x18\x01 \x01(\t\x12\x0b\n\x03seq\x18\x02 \x01(\x03\"\xef\x01\n\x05RunAt\x12\x0c\n\x04name\x18\x01 \x01(\t\x12\x0b\n\x03seq\x18\x02 \x01(\x03\x12\x0f\n\x07version\x18\x03 \x01(\x03\x12\x38\n\x08metadata\x18\x04 \x01(\x0b\x32&.intrinsic_proto.executive.RunMetadata\x12>\n\nblackboard\x18\x05 \x03(\x0b\x32*.intrinsic_proto.executive.BlackboardValue\x12\x0f\n\x07\x64\x65leted\x18\x06 \x01(\x08\x12/\n\x0brecorded_at\x18\x07 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\"E\n\x10VerifyLogRequest\x12\x17\n\x0f\x65xpect_head_seq\x18\x01 \x01(\x03\x12\x18\n\x10\x65xpect_head_hash\x18\x02 \x01(\x0c\"\x94\x01\n\x11VerifyLogResponse\x12\n\n\x02ok\x18\x01 \x01(\x08\x12\x16\n\x0e\x65vents_checked\x18\x02 \x01(\x03\x12\x10\n\x08head_seq\x18\x03 \x01(\x03\x12\x11\n\thead_hash\x18\x04 \x01(\x0c\x12\x15\n\rfirst_bad_seq\x18\x05 \x01(\x03\x12\x0f\n\x07problem\x18\x06 \x01(\t\x12\x0e\n\x06\x64\x65tail\x18\x07 \x01(\t\"+\n\x0e\x46orkRunRequest\x12\x0c\n\x04name\x18\x01 \x01(\t\x12\x0b\n\x03seq\x18\x02 \x01(\x03\x32\xf8\x02\n\x05\x41udit\x12N\n\x0cStreamEvents\x12!.executive.v1.StreamEventsRequest\x1a\x19.executive.v1.LoggedEvent0\x01\x12I\n\x08ListRuns\x12\x1d.executive.v1.ListRunsRequest\x1a\x1e.executive.v1.ListRunsResponse\x12>\n\x08GetRunAt\x12\x1d.executive.v1.GetRunAtRequest\x1a\x13.executive.v1.RunAt\x12L\n\tVerifyLog\x12\x1e.executive.v1.VerifyLogRequest\x1a\x1f.executive.v1.VerifyLogResponse\x12\x46\n\x07\x46orkRun\x12\x1c.executive.v1.ForkRunRequest\x1a\x1d.google.longrunning.Operationb\x06proto3')
 
 _globals = globals()
 _builder.BuildMessageAndEnumDescriptors(DESCRIPTOR, _globals)
@@ -42,23 +42,23 @@ if not _descriptor._USE_C_DESCRIPTORS:
   _globals['_STREAMEVENTSREQUEST']._serialized_start=433
   _globals['_STREAMEVENTSREQUEST']._serialized_end=528
   _globals['_LOGGEDEVENT']._serialized_start=531
-  _globals['_LOGGEDEVENT']._serialized_end=689
-  _globals['_RUN']._serialized_start=692
-  _globals['_RUN']._serialized_end=1177
-  _globals['_LISTRUNSREQUEST']._serialized_start=1180
-  _globals['_LISTRUNSREQUEST']._serialized_end=1384
-  _globals['_LISTRUNSRESPONSE']._serialized_start=1386
-  _globals['_LISTRUNSRESPONSE']._serialized_end=1462
-  _globals['_GETRUNATREQUEST']._serialized_start=1464
-  _globals['_GETRUNATREQUEST']._serialized_end=1508
-  _globals['_RUNAT']._serialized_start=1511
-  _globals['_RUNAT']._serialized_end=1750
-  _globals['_VERIFYLOGREQUEST']._serialized_start=1752
-  _globals['_VERIFYLOGREQUEST']._serialized_end=1791
-  _globals['_VERIFYLOGRESPONSE']._serialized_start=1794
-  _globals['_VERIFYLOGRESPONSE']._serialized_end=1926
-  _globals['_FORKRUNREQUEST']._serialized_start=1928
-  _globals['_FORKRUNREQUEST']._serialized_end=1971
-  _globals['_AUDIT']._serialized_start=1974
-  _globals['_AUDIT']._serialized_end=2350
+  _globals['_LOGGEDEVENT']._serialized_end=703
+  _globals['_RUN']._serialized_start=706
+  _globals['_RUN']._serialized_end=1191
+  _globals['_LISTRUNSREQUEST']._serialized_start=1194
+  _globals['_LISTRUNSREQUEST']._serialized_end=1398
+  _globals['_LISTRUNSRESPONSE']._serialized_start=1400
+  _globals['_LISTRUNSRESPONSE']._serialized_end=1476
+  _globals['_GETRUNATREQUEST']._serialized_start=1478
+  _globals['_GETRUNATREQUEST']._serialized_end=1522
+  _globals['_RUNAT']._serialized_start=1525
+  _globals['_RUNAT']._serialized_end=1764
+  _globals['_VERIFYLOGREQUEST']._serialized_start=1766
+  _globals['_VERIFYLOGREQUEST']._serialized_end=1835
+  _globals['_VERIFYLOGRESPONSE']._serialized_start=1838
+  _globals['_VERIFYLOGRESPONSE']._serialized_end=1986
+  _globals['_FORKRUNREQUEST']._serialized_start=1988
+  _globals['_FORKRUNREQUEST']._serialized_end=2031
+  _globals['_AUDIT']._serialized_start=2034
+  _globals['_AUDIT']._serialized_end=2410
 # @@protoc_insertion_point(module_scope)

@@ -39,20 +39,22 @@ class StreamEventsRequest(_message.Message):
     def __init__(self, from_seq: _Optional[int] = ..., streams: _Optional[_Iterable[str]] = ..., stream_prefix: _Optional[str] = ..., follow: _Optional[bool] = ...) -> None: ...
 
 class LoggedEvent(_message.Message):
-    __slots__ = ("seq", "stream", "version", "type", "recorded_at", "data")
+    __slots__ = ("seq", "stream", "version", "type", "recorded_at", "data", "hash")
     SEQ_FIELD_NUMBER: _ClassVar[int]
     STREAM_FIELD_NUMBER: _ClassVar[int]
     VERSION_FIELD_NUMBER: _ClassVar[int]
     TYPE_FIELD_NUMBER: _ClassVar[int]
     RECORDED_AT_FIELD_NUMBER: _ClassVar[int]
     DATA_FIELD_NUMBER: _ClassVar[int]
+    HASH_FIELD_NUMBER: _ClassVar[int]
     seq: int
     stream: str
     version: int
     type: str
     recorded_at: _timestamp_pb2.Timestamp
     data: _any_pb2.Any
-    def __init__(self, seq: _Optional[int] = ..., stream: _Optional[str] = ..., version: _Optional[int] = ..., type: _Optional[str] = ..., recorded_at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., data: _Optional[_Union[_any_pb2.Any, _Mapping]] = ...) -> None: ...
+    hash: bytes
+    def __init__(self, seq: _Optional[int] = ..., stream: _Optional[str] = ..., version: _Optional[int] = ..., type: _Optional[str] = ..., recorded_at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., data: _Optional[_Union[_any_pb2.Any, _Mapping]] = ..., hash: _Optional[bytes] = ...) -> None: ...
 
 class Run(_message.Message):
     __slots__ = ("name", "tree_name", "state", "deleted", "created_at", "start_time", "end_time", "created_by", "started_by", "first_seq", "last_seq", "events", "forked_from", "forked_at_seq", "deleted_at")
@@ -137,26 +139,30 @@ class RunAt(_message.Message):
     def __init__(self, name: _Optional[str] = ..., seq: _Optional[int] = ..., version: _Optional[int] = ..., metadata: _Optional[_Union[_run_metadata_pb2.RunMetadata, _Mapping]] = ..., blackboard: _Optional[_Iterable[_Union[_blackboard_service_pb2.BlackboardValue, _Mapping]]] = ..., deleted: _Optional[bool] = ..., recorded_at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
 
 class VerifyLogRequest(_message.Message):
-    __slots__ = ("expect_head",)
-    EXPECT_HEAD_FIELD_NUMBER: _ClassVar[int]
-    expect_head: str
-    def __init__(self, expect_head: _Optional[str] = ...) -> None: ...
+    __slots__ = ("expect_head_seq", "expect_head_hash")
+    EXPECT_HEAD_SEQ_FIELD_NUMBER: _ClassVar[int]
+    EXPECT_HEAD_HASH_FIELD_NUMBER: _ClassVar[int]
+    expect_head_seq: int
+    expect_head_hash: bytes
+    def __init__(self, expect_head_seq: _Optional[int] = ..., expect_head_hash: _Optional[bytes] = ...) -> None: ...
 
 class VerifyLogResponse(_message.Message):
-    __slots__ = ("ok", "events_checked", "head_seq", "head_hash", "first_bad_seq", "problem")
+    __slots__ = ("ok", "events_checked", "head_seq", "head_hash", "first_bad_seq", "problem", "detail")
     OK_FIELD_NUMBER: _ClassVar[int]
     EVENTS_CHECKED_FIELD_NUMBER: _ClassVar[int]
     HEAD_SEQ_FIELD_NUMBER: _ClassVar[int]
     HEAD_HASH_FIELD_NUMBER: _ClassVar[int]
     FIRST_BAD_SEQ_FIELD_NUMBER: _ClassVar[int]
     PROBLEM_FIELD_NUMBER: _ClassVar[int]
+    DETAIL_FIELD_NUMBER: _ClassVar[int]
     ok: bool
     events_checked: int
     head_seq: int
-    head_hash: str
+    head_hash: bytes
     first_bad_seq: int
     problem: str
-    def __init__(self, ok: _Optional[bool] = ..., events_checked: _Optional[int] = ..., head_seq: _Optional[int] = ..., head_hash: _Optional[str] = ..., first_bad_seq: _Optional[int] = ..., problem: _Optional[str] = ...) -> None: ...
+    detail: str
+    def __init__(self, ok: _Optional[bool] = ..., events_checked: _Optional[int] = ..., head_seq: _Optional[int] = ..., head_hash: _Optional[bytes] = ..., first_bad_seq: _Optional[int] = ..., problem: _Optional[str] = ..., detail: _Optional[str] = ...) -> None: ...
 
 class ForkRunRequest(_message.Message):
     __slots__ = ("name", "seq")

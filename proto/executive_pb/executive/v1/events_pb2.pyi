@@ -3,6 +3,7 @@ import datetime
 from executive_pb.intrinsic.executive import behavior_tree_pb2 as _behavior_tree_pb2
 from executive_pb.intrinsic.executive import executive_execution_mode_pb2 as _executive_execution_mode_pb2
 from executive_pb.intrinsic.executive import run_metadata_pb2 as _run_metadata_pb2
+from executive_pb.executive.v1 import sim_pb2 as _sim_pb2
 from executive_pb.intrinsic.status import extended_status_pb2 as _extended_status_pb2
 from google.protobuf import any_pb2 as _any_pb2
 from google.protobuf import timestamp_pb2 as _timestamp_pb2
@@ -353,6 +354,30 @@ class OperationRecovered(_message.Message):
     reason: str
     at: _timestamp_pb2.Timestamp
     def __init__(self, from_state: _Optional[_Union[_run_metadata_pb2.RunMetadata.State, str]] = ..., interrupted: _Optional[_Iterable[_Union[OperationRecovered.InterruptedCall, _Mapping]]] = ..., policy: _Optional[str] = ..., reason: _Optional[str] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
+
+class WorldCheckpointed(_message.Message):
+    __slots__ = ("reason", "call_id", "snapshot", "at")
+    class Reason(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
+        __slots__ = ()
+        REASON_UNSPECIFIED: _ClassVar[WorldCheckpointed.Reason]
+        REASON_START: _ClassVar[WorldCheckpointed.Reason]
+        REASON_SKILL_FINISHED: _ClassVar[WorldCheckpointed.Reason]
+        REASON_SUSPENDED: _ClassVar[WorldCheckpointed.Reason]
+        REASON_RESTORED: _ClassVar[WorldCheckpointed.Reason]
+    REASON_UNSPECIFIED: WorldCheckpointed.Reason
+    REASON_START: WorldCheckpointed.Reason
+    REASON_SKILL_FINISHED: WorldCheckpointed.Reason
+    REASON_SUSPENDED: WorldCheckpointed.Reason
+    REASON_RESTORED: WorldCheckpointed.Reason
+    REASON_FIELD_NUMBER: _ClassVar[int]
+    CALL_ID_FIELD_NUMBER: _ClassVar[int]
+    SNAPSHOT_FIELD_NUMBER: _ClassVar[int]
+    AT_FIELD_NUMBER: _ClassVar[int]
+    reason: WorldCheckpointed.Reason
+    call_id: str
+    snapshot: _sim_pb2.WorldSnapshot
+    at: _timestamp_pb2.Timestamp
+    def __init__(self, reason: _Optional[_Union[WorldCheckpointed.Reason, str]] = ..., call_id: _Optional[str] = ..., snapshot: _Optional[_Union[_sim_pb2.WorldSnapshot, _Mapping]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
 
 class StepOverStarted(_message.Message):
     __slots__ = ("tree_id", "node_id")

@@ -223,3 +223,87 @@ class PlaceResult(_message.Message):
     object_pose: Pose
     position_error: float
     def __init__(self, object: _Optional[str] = ..., object_pose: _Optional[_Union[Pose, _Mapping]] = ..., position_error: _Optional[float] = ...) -> None: ...
+
+class WorldObject(_message.Message):
+    __slots__ = ("name", "pose", "yaw", "size", "mass", "held")
+    NAME_FIELD_NUMBER: _ClassVar[int]
+    POSE_FIELD_NUMBER: _ClassVar[int]
+    YAW_FIELD_NUMBER: _ClassVar[int]
+    SIZE_FIELD_NUMBER: _ClassVar[int]
+    MASS_FIELD_NUMBER: _ClassVar[int]
+    HELD_FIELD_NUMBER: _ClassVar[int]
+    name: str
+    pose: Pose
+    yaw: float
+    size: float
+    mass: float
+    held: bool
+    def __init__(self, name: _Optional[str] = ..., pose: _Optional[_Union[Pose, _Mapping]] = ..., yaw: _Optional[float] = ..., size: _Optional[float] = ..., mass: _Optional[float] = ..., held: _Optional[bool] = ...) -> None: ...
+
+class WorldState(_message.Message):
+    __slots__ = ("scene", "mode", "tick", "time", "arm_positions", "gripper_pose", "gripper_opening", "holding", "objects", "places")
+    SCENE_FIELD_NUMBER: _ClassVar[int]
+    MODE_FIELD_NUMBER: _ClassVar[int]
+    TICK_FIELD_NUMBER: _ClassVar[int]
+    TIME_FIELD_NUMBER: _ClassVar[int]
+    ARM_POSITIONS_FIELD_NUMBER: _ClassVar[int]
+    GRIPPER_POSE_FIELD_NUMBER: _ClassVar[int]
+    GRIPPER_OPENING_FIELD_NUMBER: _ClassVar[int]
+    HOLDING_FIELD_NUMBER: _ClassVar[int]
+    OBJECTS_FIELD_NUMBER: _ClassVar[int]
+    PLACES_FIELD_NUMBER: _ClassVar[int]
+    scene: str
+    mode: WorldMode
+    tick: int
+    time: float
+    arm_positions: _containers.RepeatedScalarFieldContainer[float]
+    gripper_pose: Pose
+    gripper_opening: float
+    holding: str
+    objects: _containers.RepeatedCompositeFieldContainer[WorldObject]
+    places: _containers.RepeatedScalarFieldContainer[str]
+    def __init__(self, scene: _Optional[str] = ..., mode: _Optional[_Union[WorldMode, str]] = ..., tick: _Optional[int] = ..., time: _Optional[float] = ..., arm_positions: _Optional[_Iterable[float]] = ..., gripper_pose: _Optional[_Union[Pose, _Mapping]] = ..., gripper_opening: _Optional[float] = ..., holding: _Optional[str] = ..., objects: _Optional[_Iterable[_Union[WorldObject, _Mapping]]] = ..., places: _Optional[_Iterable[str]] = ...) -> None: ...
+
+class SceneInfo(_message.Message):
+    __slots__ = ("name", "objects", "places")
+    NAME_FIELD_NUMBER: _ClassVar[int]
+    OBJECTS_FIELD_NUMBER: _ClassVar[int]
+    PLACES_FIELD_NUMBER: _ClassVar[int]
+    name: str
+    objects: _containers.RepeatedScalarFieldContainer[str]
+    places: _containers.RepeatedScalarFieldContainer[str]
+    def __init__(self, name: _Optional[str] = ..., objects: _Optional[_Iterable[str]] = ..., places: _Optional[_Iterable[str]] = ...) -> None: ...
+
+class GetWorldRequest(_message.Message):
+    __slots__ = ()
+    def __init__(self) -> None: ...
+
+class GetWorldSnapshotRequest(_message.Message):
+    __slots__ = ()
+    def __init__(self) -> None: ...
+
+class ListScenesRequest(_message.Message):
+    __slots__ = ()
+    def __init__(self) -> None: ...
+
+class ListScenesResponse(_message.Message):
+    __slots__ = ("scenes",)
+    SCENES_FIELD_NUMBER: _ClassVar[int]
+    scenes: _containers.RepeatedCompositeFieldContainer[SceneInfo]
+    def __init__(self, scenes: _Optional[_Iterable[_Union[SceneInfo, _Mapping]]] = ...) -> None: ...
+
+class SaveSceneRequest(_message.Message):
+    __slots__ = ("name", "overwrite")
+    NAME_FIELD_NUMBER: _ClassVar[int]
+    OVERWRITE_FIELD_NUMBER: _ClassVar[int]
+    name: str
+    overwrite: bool
+    def __init__(self, name: _Optional[str] = ..., overwrite: _Optional[bool] = ...) -> None: ...
+
+class SaveSceneResponse(_message.Message):
+    __slots__ = ("scene", "path")
+    SCENE_FIELD_NUMBER: _ClassVar[int]
+    PATH_FIELD_NUMBER: _ClassVar[int]
+    scene: SceneInfo
+    path: str
+    def __init__(self, scene: _Optional[_Union[SceneInfo, _Mapping]] = ..., path: _Optional[str] = ...) -> None: ...

@@ -3,6 +3,7 @@
 import grpc
 import warnings
 
+from executive_pb.executive.v1 import sim_pb2 as executive__pb_dot_executive_dot_v1_dot_sim__pb2
 
 GRPC_GENERATED_VERSION = '1.86.0'
 GRPC_VERSION = grpc.__version__
@@ -22,3 +23,205 @@ if _version_not_supported:
         + f' Please upgrade your grpc module to grpcio>={GRPC_GENERATED_VERSION}'
         + f' or downgrade your generated code using grpcio-tools<={GRPC_VERSION}.'
     )
+
+
+class WorldStub:
+    """Missing associated documentation comment in .proto file."""
+
+    def __init__(self, channel):
+        """Constructor.
+
+        Args:
+            channel: A grpc.Channel.
+        """
+        self.GetWorld = channel.unary_unary(
+                '/executive.v1.World/GetWorld',
+                request_serializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.GetWorldRequest.SerializeToString,
+                response_deserializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.WorldState.FromString,
+                _registered_method=True)
+        self.GetWorldSnapshot = channel.unary_unary(
+                '/executive.v1.World/GetWorldSnapshot',
+                request_serializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.GetWorldSnapshotRequest.SerializeToString,
+                response_deserializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.WorldSnapshot.FromString,
+                _registered_method=True)
+        self.ListScenes = channel.unary_unary(
+                '/executive.v1.World/ListScenes',
+                request_serializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.ListScenesRequest.SerializeToString,
+                response_deserializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.ListScenesResponse.FromString,
+                _registered_method=True)
+        self.SaveScene = channel.unary_unary(
+                '/executive.v1.World/SaveScene',
+                request_serializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.SaveSceneRequest.SerializeToString,
+                response_deserializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.SaveSceneResponse.FromString,
+                _registered_method=True)
+
+
+class WorldServicer:
+    """Missing associated documentation comment in .proto file."""
+
+    def GetWorld(self, request, context):
+        """The cell now: object poses, robot joints, gripper opening and what it holds.
+        """
+        context.set_code(grpc.StatusCode.UNIMPLEMENTED)
+        context.set_details('Method not implemented!')
+        raise NotImplementedError('Method not implemented!')
+
+    def GetWorldSnapshot(self, request, context):
+        """Missing associated documentation comment in .proto file."""
+        context.set_code(grpc.StatusCode.UNIMPLEMENTED)
+        context.set_details('Method not implemented!')
+        raise NotImplementedError('Method not implemented!')
+
+    def ListScenes(self, request, context):
+        """Missing associated documentation comment in .proto file."""
+        context.set_code(grpc.StatusCode.UNIMPLEMENTED)
+        context.set_details('Method not implemented!')
+        raise NotImplementedError('Method not implemented!')
+
+    def SaveScene(self, request, context):
+        """Missing associated documentation comment in .proto file."""
+        context.set_code(grpc.StatusCode.UNIMPLEMENTED)
+        context.set_details('Method not implemented!')
+        raise NotImplementedError('Method not implemented!')
+
+
+def add_WorldServicer_to_server(servicer, server):
+    rpc_method_handlers = {
+            'GetWorld': grpc.unary_unary_rpc_method_handler(
+                    servicer.GetWorld,
+                    request_deserializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.GetWorldRequest.FromString,
+                    response_serializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.WorldState.SerializeToString,
+            ),
+            'GetWorldSnapshot': grpc.unary_unary_rpc_method_handler(
+                    servicer.GetWorldSnapshot,
+                    request_deserializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.GetWorldSnapshotRequest.FromString,
+                    response_serializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.WorldSnapshot.SerializeToString,
+            ),
+            'ListScenes': grpc.unary_unary_rpc_method_handler(
+                    servicer.ListScenes,
+                    request_deserializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.ListScenesRequest.FromString,
+                    response_serializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.ListScenesResponse.SerializeToString,
+            ),
+            'SaveScene': grpc.unary_unary_rpc_method_handler(
+                    servicer.SaveScene,
+                    request_deserializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.SaveSceneRequest.FromString,
+                    response_serializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.SaveSceneResponse.SerializeToString,
+            ),
+    }
+    generic_handler = grpc.method_handlers_generic_handler(
+            'executive.v1.World', rpc_method_handlers)
+    server.add_generic_rpc_handlers((generic_handler,))
+    server.add_registered_method_handlers('executive.v1.World', rpc_method_handlers)
+
+
+ # This class is part of an EXPERIMENTAL API.
+class World:
+    """Missing associated documentation comment in .proto file."""
+
+    @staticmethod
+    def GetWorld(request,
+            target,
+            options=(),
+            channel_credentials=None,
+            call_credentials=None,
+            insecure=False,
+            compression=None,
+            wait_for_ready=None,
+            timeout=None,
+            metadata=None):
+        return grpc.experimental.unary_unary(
+            request,
+            target,
+            '/executive.v1.World/GetWorld',
+            executive__pb_dot_executive_dot_v1_dot_sim__pb2.GetWorldRequest.SerializeToString,
+            executive__pb_dot_executive_dot_v1_dot_sim__pb2.WorldState.FromString,
+            options,
+            channel_credentials,
+            insecure,
+            call_credentials,
+            compression,
+            wait_for_ready,
+            timeout,
+            metadata,
+            _registered_method=True)
+
+    @staticmethod
+    def GetWorldSnapshot(request,
+            target,
+            options=(),
+            channel_credentials=None,
+            call_credentials=None,
+            insecure=False,
+            compression=None,
+            wait_for_ready=None,
+            timeout=None,
+            metadata=None):
+        return grpc.experimental.unary_unary(
+            request,
+            target,
+            '/executive.v1.World/GetWorldSnapshot',
+            executive__pb_dot_executive_dot_v1_dot_sim__pb2.GetWorldSnapshotRequest.SerializeToString,
+            executive__pb_dot_executive_dot_v1_dot_sim__pb2.WorldSnapshot.FromString,
+            options,
+            channel_credentials,
+            insecure,
+            call_credentials,
+            compression,
+            wait_for_ready,
+            timeout,
+            metadata,
+            _registered_method=True)
+
+    @staticmethod
+    def ListScenes(request,
+            target,
+            options=(),
+            channel_credentials=None,
+            call_credentials=None,
+            insecure=False,
+            compression=None,
+            wait_for_ready=None,
+            timeout=None,
+            metadata=None):
+        return grpc.experimental.unary_unary(
+            request,
+            target,
+            '/executive.v1.World/ListScenes',
+            executive__pb_dot_executive_dot_v1_dot_sim__pb2.ListScenesRequest.SerializeToString,
+            executive__pb_dot_executive_dot_v1_dot_sim__pb2.ListScenesResponse.FromString,
+            options,
+            channel_credentials,
+            insecure,
+            call_credentials,
+            compression,
+            wait_for_ready,
+            timeout,
+            metadata,
+            _registered_method=True)
+
+    @staticmethod
+    def SaveScene(request,
+            target,
+            options=(),
+            channel_credentials=None,
+            call_credentials=None,
+            insecure=False,
+            compression=None,
+            wait_for_ready=None,
+            timeout=None,
+            metadata=None):
+        return grpc.experimental.unary_unary(
+            request,
+            target,
+            '/executive.v1.World/SaveScene',
+            executive__pb_dot_executive_dot_v1_dot_sim__pb2.SaveSceneRequest.SerializeToString,
+            executive__pb_dot_executive_dot_v1_dot_sim__pb2.SaveSceneResponse.FromString,
+            options,
+            channel_credentials,
+            insecure,
+            call_credentials,
+            compression,
+            wait_for_ready,
+            timeout,
+            metadata,
+            _registered_method=True)

@@ -1,0 +1,177 @@
+"""The writer's access to the database: look up what its caches miss, commit a batch.
+
+The group-commit writer plans every batch in Python from caches of the head and of
+stream versions, so per batch it needs the database for just one thing: insert the
+rows and commit. :class:`WriteSession` is that narrow interface. :class:`CoreWriteSession`
+implements it with SQLAlchemy Core on any dialect; a backend may supply a faster one for
+its driver (the SQLite backend does: one hop to the driver's thread per batch).
+
+Rows are inserted with an executemany of the INSERT that Core compiles for the
+dialect, fed with plain tuples: Core's per-row parameter processing would cost more
+than the insert itself at group-commit rates, and the values need none (``int``,
+``str``, ``bytes``).
+"""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import Awaitable, Callable, Sequence
+from typing import Any, Protocol
+
+from sqlalchemy import Select, bindparam, func, insert, select
+from sqlalchemy.engine import Dialect
+from sqlalchemy.ext.asyncio import AsyncConnection
+
+from .chain import GENESIS, Head
+from .schema import events
+
+__all__ = [
+    "ROW_KEYS",
+    "AfterCommit",
+    "CoreWriteSession",
+    "OnDurable",
+    "Row",
+    "StreamHead",
+    "WriteSession",
+    "WriteSessionFactory",
+    "compile_insert",
+    "head_query",
+    "stream_head_query",
+    "to_head",
+    "to_stream_head",
+]
+
+ROW_KEYS = ("seq", "stream", "version", "type", "data", "recorded_at", "hash")
+"""Column order of a :data:`Row`."""
+
+Row = tuple[int, str, int, str, bytes, int, bytes]
+"""One event as inserted: values in :data:`ROW_KEYS` order."""
+
+StreamHead = tuple[int, bytes]
+"""A stream's version and the hash of its last event (``(0, GENESIS)`` if none)."""
+
+AfterCommit = Callable[[], None]
+"""Blocking work to run once a batch is durable (never on the event loop's thread)."""
+
+OnDurable = Callable[[], None]
+"""Non-blocking work to run on the event loop once a batch is durable."""
+
+
+class WriteSession(Protocol):
+    """What the writer needs of its connection."""
+
+    async def load(self, streams: Sequence[str]) -> tuple[Head, dict[str, StreamHead]]:
+        """Return the head of the log and the :data:`StreamHead` of each stream.
+
+        Args:
+            streams: Streams the writer does not know yet (absent ones: version 0).
+        """
+        ...
+
+    async def commit(
+        self, rows: list[Row], after_commit: AfterCommit | None, on_durable: OnDurable
+    ) -> None:
+        """Insert ``rows`` and commit, all or nothing; then call the two hooks.
+
+        Args:
+            rows: The rows, in seq order.
+            after_commit: Called once the commit returned, off the event loop.
+            on_durable: Called on the event loop after ``after_commit``, no later than
+                this coroutine returns: a session whose commit ends on another thread
+                schedules it from there, which answers the appenders one turn of the
+                loop earlier than the writer's task can.
+
+        Raises:
+            sqlalchemy.exc.SQLAlchemyError: The insert or the commit failed; nothing of
+                the rows is in the database (and neither hook is called).
+        """
+        ...
+
+
+WriteSessionFactory = Callable[[AsyncConnection], Awaitable[WriteSession]]
+"""Makes the :class:`WriteSession` of the writer's connection."""
+
+
+def compile_insert(dialect: Dialect) -> tuple[str, bool]:
+    """Compile the events INSERT for a dialect.
+
+    Returns:
+        The SQL text, and whether it takes positional parameters in
+        :data:`ROW_KEYS` order (else it takes a dict per row).
+
+    Raises:
+        RuntimeError: The dialect is positional but orders the parameters otherwise.
+    """
+    compiled = insert(events).compile(dialect=dialect)
+    order = list(compiled.positiontup or ())
+    if dialect.positional and order != list(ROW_KEYS):
+        raise RuntimeError(f"unexpected parameter order {order!r} for {dialect.name}")
+    return str(compiled), bool(dialect.positional)
+
+
+def head_query() -> Select[Any]:
+    """``seq, hash`` of the last event (no row on an empty log)."""
+    last = select(func.max(events.c.seq)).scalar_subquery()
+    return select(events.c.seq, events.c.hash).where(events.c.seq == last)
+
+
+def stream_head_query() -> Select[Any]:
+    """``version, hash`` of the last event of the stream bound as ``stream``.
+
+    No row if the stream does not exist.
+    """
+    stream = bindparam("stream")
+    last = select(func.max(events.c.version)).where(events.c.stream == stream)
+    return select(events.c.version, events.c.hash).where(
+        events.c.stream == stream, events.c.version == last.scalar_subquery()
+    )
+
+
+def to_head(row: Sequence[Any] | None) -> Head:
+    """The :class:`Head` of a :func:`head_query` result row."""
+    return Head(0, GENESIS) if row is None else Head(row[0], row[1])
+
+
+def to_stream_head(row: Sequence[Any] | None) -> StreamHead:
+    """The :data:`StreamHead` of a :func:`stream_head_query` result row."""
+    return (0, GENESIS) if row is None else (row[0], row[1])
+
+
+class CoreWriteSession:
+    """A :class:`WriteSession` on a SQLAlchemy async connection (any dialect)."""
+
+    def __init__(self, connection: AsyncConnection) -> None:
+        self._connection = connection
+        self._insert_sql, self._positional = compile_insert(connection.dialect)
+        self._head = head_query()
+        self._stream_head = stream_head_query()
+
+    @classmethod
+    async def create(cls, connection: AsyncConnection) -> CoreWriteSession:
+        """The :data:`WriteSessionFactory` of this class."""
+        return cls(connection)
+
+    async def load(self, streams: Sequence[str]) -> tuple[Head, dict[str, StreamHead]]:
+        connection = self._connection
+        async with connection.begin():
+            head = to_head((await connection.execute(self._head)).first())
+            found = {
+                stream: to_stream_head(
+                    (await connection.execute(self._stream_head, {"stream": stream})).first()
+                )
+                for stream in streams
+            }
+        return head, found
+
+    async def commit(
+        self, rows: list[Row], after_commit: AfterCommit | None, on_durable: OnDurable
+    ) -> None:
+        connection = self._connection
+        parameters: list[Any] = (
+            rows if self._positional else [dict(zip(ROW_KEYS, row, strict=True)) for row in rows]
+        )
+        async with connection.begin():
+            await connection.exec_driver_sql(self._insert_sql, parameters)
+        if after_commit is not None:
+            await asyncio.to_thread(after_commit)
+        on_durable()

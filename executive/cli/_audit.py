@@ -1,0 +1,191 @@
+"""What the audit commands share: one interface over a log file (`--db`) or a server
+(`--server`), paging long output, and progress while the log is read.
+
+Both sources answer with the same messages (the Audit service's), because the servicer and
+`FileLog` call the same functions of `executive.audit`, `runs`, `timetravel` and `integrity`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import contextlib
+import time
+from collections.abc import Coroutine, Iterator
+from pathlib import Path
+from typing import Any, Protocol, TypeVar
+
+import grpc
+from executive_pb.executive.v1 import audit_pb2 as pb
+from executive_pb.executive.v1 import audit_pb2_grpc
+from google.rpc import code_pb2
+from rich.console import RenderableType
+
+from eventstore import StoredEvent, open_sqlite
+from executive import audit, integrity, runs, timetravel
+from executive.cli._common import DEFAULT_LISTEN, console, errors
+from executive.errors import ExecutiveError
+
+T = TypeVar("T")
+POLL_S = 0.2  # how often `--db --follow` looks for new events (another process writes them)
+RECONNECT_S = 0.5
+
+
+class Log(Protocol):
+    def events(
+        self,
+        *,
+        from_seq: int = 0,
+        streams: tuple[str, ...] = (),
+        prefix: str = "",
+        follow: bool = False,
+    ) -> Iterator[StoredEvent]: ...
+    def list_runs(self, request: pb.ListRunsRequest) -> pb.ListRunsResponse: ...
+    def run_at(self, name: str, seq: int) -> pb.RunAt: ...
+    def verify(self, request: pb.VerifyLogRequest) -> pb.VerifyLogResponse: ...
+    def close(self) -> None: ...
+
+
+def add_source(p: argparse.ArgumentParser, *, db_default: str | None = None) -> None:
+    p.add_argument(
+        "--db",
+        default=db_default,
+        help="read this log file directly" + (" (default %(default)s)" if db_default else ""),
+    )
+    p.add_argument("--server", help=f"HOST:PORT of a running executive (default {DEFAULT_LISTEN})")
+
+
+@contextlib.contextmanager
+def open_log(args: argparse.Namespace) -> Iterator[Log]:
+    log: Log = (
+        ServerLog(args.server or DEFAULT_LISTEN)
+        if args.server or not args.db
+        else FileLog(Path(args.db))
+    )
+    try:
+        yield log
+    finally:
+        log.close()
+
+
+class ServerLog:
+    def __init__(self, address: str) -> None:
+        self._channel = grpc.insecure_channel(address)
+        self.stub = audit_pb2_grpc.AuditStub(self._channel)
+
+    def events(
+        self,
+        *,
+        from_seq: int = 0,
+        streams: tuple[str, ...] = (),
+        prefix: str = "",
+        follow: bool = False,
+    ) -> Iterator[StoredEvent]:
+        last = max(from_seq - 1, 0)
+        while True:
+            request = pb.StreamEventsRequest(
+                from_seq=last + 1, streams=streams, stream_prefix=prefix, follow=follow
+            )
+            call = self.stub.StreamEvents(request)
+            try:
+                for event in call:
+                    last = event.seq
+                    yield audit.stored_event(event)
+                if not follow:
+                    return
+            except grpc.RpcError as exc:
+                if not follow or exc.code() != grpc.StatusCode.UNAVAILABLE:  # type: ignore[attr-defined]
+                    raise
+            finally:
+                call.cancel()
+            # Following, and the server went away: go on from the last seq seen, once it is back.
+            errors.print(f"[yellow]reconnecting[/] after seq {last}…")
+            time.sleep(RECONNECT_S)
+
+    def list_runs(self, request: pb.ListRunsRequest) -> pb.ListRunsResponse:
+        return self.stub.ListRuns(request)
+
+    def run_at(self, name: str, seq: int) -> pb.RunAt:
+        return self.stub.GetRunAt(pb.GetRunAtRequest(name=name, seq=seq))
+
+    def verify(self, request: pb.VerifyLogRequest) -> pb.VerifyLogResponse:
+        return self.stub.VerifyLog(request)
+
+    def close(self) -> None:
+        self._channel.close()
+
+
+class FileLog:
+    """The log file itself, on a private event loop (the CLI is synchronous)."""
+
+    def __init__(self, path: Path) -> None:
+        if not path.exists():  # open_sqlite would create an empty one
+            raise SystemExit(f"no event log at {path}")
+        self._loop = asyncio.new_event_loop()
+        self._store = self._loop.run_until_complete(open_sqlite(path))
+
+    def _run(self, work: Coroutine[Any, Any, T]) -> T:
+        try:
+            return self._loop.run_until_complete(work)
+        except ExecutiveError as exc:  # said as a server would say it
+            errors.print(f"[red]{code_pb2.Code.Name(exc.grpc_code)}[/]: {exc.message}")
+            raise SystemExit(2) from exc
+
+    def events(
+        self,
+        *,
+        from_seq: int = 0,
+        streams: tuple[str, ...] = (),
+        prefix: str = "",
+        follow: bool = False,
+    ) -> Iterator[StoredEvent]:
+        last = self._run(audit.check_from_seq(self._store, from_seq))
+        keep = audit.StreamFilter(frozenset(streams), prefix)
+        while True:
+            page = self._run(self._store.read_all(after_seq=last, limit=audit.PAGE))
+            for record in page:
+                last = record.seq
+                if keep(record):
+                    yield record
+            if len(page) < audit.PAGE:
+                if not follow:
+                    return
+                time.sleep(POLL_S)  # seqs are gap-free: the next read starts where this ended
+
+    def list_runs(self, request: pb.ListRunsRequest) -> pb.ListRunsResponse:
+        return self._run(runs.list_runs(self._store, request))
+
+    def run_at(self, name: str, seq: int) -> pb.RunAt:
+        return self._run(timetravel.get_run_at(self._store, name, seq))
+
+    def verify(self, request: pb.VerifyLogRequest) -> pb.VerifyLogResponse:
+        return self._run(integrity.verify(self._store, request))
+
+    def close(self) -> None:
+        self._loop.run_until_complete(self._store.close())
+        self._loop.close()
+
+
+# -- output -----------------------------------------------------------------------------------
+
+
+def show(renderable: RenderableType) -> None:
+    """Print, through a pager when a person reads more than a screenful."""
+    if console.is_terminal:
+        lines = console.render_lines(renderable, pad=False)
+        if len(lines) > console.height:
+            with console.pager(styles=True):
+                console.print(renderable)
+            return
+    console.print(renderable)
+
+
+def read_with_progress(feed: Iterator[StoredEvent], what: str) -> list[StoredEvent]:
+    """All of `feed`, counting on stderr as it comes (when stderr is a terminal)."""
+    out: list[StoredEvent] = []
+    with errors.status(f"reading {what}…") as status:
+        for record in feed:
+            out.append(record)
+            if len(out) % 500 == 0:
+                status.update(f"reading {what}… {len(out)} events")
+    return out

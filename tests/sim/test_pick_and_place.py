@@ -1,0 +1,96 @@
+"""The demo in each mode: where the box ends, determinism, snapshots."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from executive_pb.executive.v1 import sim_pb2
+
+from sim.station import Mode
+from sim.world import World
+from tests.sim.conftest import TARGET, call, digest, pick_and_place, run, world
+
+MODES = [Mode.REALITY, Mode.PREVIEW, Mode.FAST_PREVIEW]
+
+
+@pytest.fixture(scope="module")
+def finished() -> dict[Mode, tuple[World, sim_pb2.PlaceResult]]:
+    """The demo run once per mode, shared by the tests that only read the outcome."""
+    out = {}
+    for mode in MODES:
+        w = world(mode)
+        out[mode] = (w, run(pick_and_place(w)))
+    return out
+
+
+@pytest.mark.parametrize("mode", MODES, ids=lambda m: m.name)
+def test_box_ends_on_target_resting_on_the_table(finished, mode: Mode) -> None:
+    w, placed = finished[mode]
+    X = w.object_pose("box")
+    p = X.translation()
+    assert np.linalg.norm(p[:2] - TARGET[:2]) < 0.01
+    assert placed.position_error == pytest.approx(np.linalg.norm(p[:2] - TARGET[:2]))
+    assert abs(p[2] - 0.025) < 0.001  # bottom face on the table top (z = 0)
+    assert X.rotation().matrix()[2, 2] > 0.999  # upright
+    assert w.holding is None
+    if mode is Mode.REALITY:  # and it stays there: resting, not sliding or sinking
+        later = world(mode)  # a copy, so the shared world stays as the demo left it
+        later.restore(w.snapshot())
+        later.step(50)
+        assert np.linalg.norm(later.object_pose("box").translation() - p) < 1e-4
+
+
+def test_preview_modes_reach_the_same_place_as_reality(finished) -> None:
+    reality = finished[Mode.REALITY][0].object_pose("box").translation()
+    preview = finished[Mode.PREVIEW][0].object_pose("box").translation()
+    fast = finished[Mode.FAST_PREVIEW][0].object_pose("box").translation()
+    assert np.linalg.norm(preview - reality) < 0.01
+    np.testing.assert_array_equal(preview, fast)  # the same kinematics, with or without view
+
+
+@pytest.mark.parametrize("mode", [Mode.REALITY, Mode.FAST_PREVIEW], ids=lambda m: m.name)
+def test_two_runs_end_bit_identical(finished, mode: Mode) -> None:
+    first = finished[mode][0]
+    again = world(mode)
+    run(pick_and_place(again))
+    assert digest(again) == digest(first)
+    assert again.snapshot().SerializeToString() == first.snapshot().SerializeToString()
+
+
+@pytest.mark.parametrize("mode", [Mode.REALITY, Mode.FAST_PREVIEW], ids=lambda m: m.name)
+def test_snapshot_restore_continue_equals_an_uninterrupted_run(finished, mode: Mode) -> None:
+    uninterrupted = finished[mode][0]
+    w = world(mode)
+    run(call(w, "sim.pick", sim_pb2.PickParams(object="box")))
+    snap = sim_pb2.WorldSnapshot.FromString(w.snapshot().SerializeToString())
+    restored = world(mode)  # a fresh world, as after a restart
+    restored.restore(snap)
+    assert restored.tick == snap.tick > 0 and restored.holding == "box"
+    run(call(restored, "sim.place", sim_pb2.PlaceParams(object="box", place="target")))
+    assert digest(restored) == digest(uninterrupted)
+
+
+@pytest.mark.parametrize("mode", [Mode.REALITY, Mode.FAST_PREVIEW], ids=lambda m: m.name)
+def test_snapshot_mid_motion_continues_bit_identically(mode: Mode) -> None:
+    w = world(mode)
+    run(call(w, "sim.pick", sim_pb2.PickParams(object="box")))
+    motion = w.begin_joints(np.array(w.scene.arm_home))
+    w.step(15)
+    snap = w.snapshot()
+    w.step(30)
+    assert w.tick < motion.end_tick  # the snapshot and the comparison fall inside the motion
+    restored = world(mode)
+    restored.restore(snap)
+    restored.step(30)
+    assert digest(restored) == digest(w)
+    assert digest(restored) != digest(world(mode))  # it moved: the comparison can fail
+
+
+def test_snapshot_of_another_scene_is_refused() -> None:
+    from sim.errors import SnapshotMismatch
+
+    snap = world(Mode.FAST_PREVIEW).snapshot()
+    with pytest.raises(SnapshotMismatch):
+        world(Mode.FAST_PREVIEW, "sort_boxes").restore(snap)
+    with pytest.raises(SnapshotMismatch):
+        world(Mode.REALITY).restore(snap)
