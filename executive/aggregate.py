@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from executive_pb.executive.v1 import audit_pb2
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import (
     behavior_tree_pb2,
@@ -70,6 +71,9 @@ class OperationState:
     orphaned_calls: set[str] = field(default_factory=set)
     # The last world checkpoint of the run (simulated cells), folded from WorldCheckpointed.
     world_checkpoint: ev.WorldCheckpointed | None = None
+    # The cell may not be in the state the log ends with (after a restart or in a fork): the
+    # next resume puts it back to `world_checkpoint` first.
+    world_stale: bool = False
     history: list[int] = field(default_factory=list)  # every state the stream recorded
 
     @property
@@ -177,10 +181,17 @@ def _recovered(s: OperationState, e: ev.OperationRecovered) -> None:
         notice.context.append(item)
     s.suspension = notice
     s.orphaned_calls = {c.call_id for c in e.interrupted if c.repeatable}
+    s.world_stale = True
 
 
 def _world_checkpointed(s: OperationState, e: ev.WorldCheckpointed) -> None:
     s.world_checkpoint = e
+    if e.reason in (ev.WorldCheckpointed.REASON_RESTORED, ev.WorldCheckpointed.REASON_START):
+        s.world_stale = False
+
+
+def _forked(s: OperationState, e: audit_pb2.OperationForked) -> None:
+    s.world_stale = True
 
 
 def _reset(s: OperationState, e: ev.OperationReset) -> None:
@@ -195,6 +206,7 @@ def _reset(s: OperationState, e: ev.OperationReset) -> None:
     s.running_since = None
     s.execution_mode = ExecutionMode.EXECUTION_MODE_UNSPECIFIED
     s.world_checkpoint = None
+    s.world_stale = False
 
 
 def _deleted(s: OperationState, e: ev.OperationDeleted) -> None:
@@ -209,6 +221,7 @@ _EVOLVERS = {
     ev.OperationReset: _reset,
     ev.OperationRecovered: _recovered,
     ev.WorldCheckpointed: _world_checkpointed,
+    audit_pb2.OperationForked: _forked,
     ev.NodeDecoratorsChanged: _decorators_changed,
     ev.OperationDeleted: _deleted,
 }

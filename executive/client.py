@@ -57,8 +57,15 @@ class ExecutiveClient:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
-    def create(self, tree: behavior_tree_pb2.BehaviorTree) -> operations_pb2.Operation:
-        return self.stub.CreateOperation(pb.CreateOperationRequest(behavior_tree=tree))
+    def create(
+        self,
+        tree: behavior_tree_pb2.BehaviorTree,
+        metadata: tuple[tuple[str, str], ...] = (),
+    ) -> operations_pb2.Operation:
+        """`metadata` goes with the call and is recorded with the command (who asked, why)."""
+        return self.stub.CreateOperation(
+            pb.CreateOperationRequest(behavior_tree=tree), metadata=metadata or None
+        )
 
     def start(self, name: str, **options: object) -> operations_pb2.Operation:
         return self.stub.StartOperation(pb.StartOperationRequest(name=name, **options))

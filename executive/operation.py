@@ -129,12 +129,12 @@ class Operation:
                 await self._commit([record], applied=False)
                 raise
             record.accepted = True
-            orphans = set(self.state.orphaned_calls)
+            world_stale = self.state.world_stale
             await self._commit([record, *events], applied=False)
             if any(isinstance(e, ev.OperationStarted) for e in events) and self._uses_world():
                 await self._prepare_world()
-            if orphans and any(isinstance(e, ev.OperationResumed) for e in events):
-                await self._restore_world_after_recovery()
+            if world_stale and any(isinstance(e, ev.OperationResumed) for e in events):
+                await self._restore_world()
             self._dispatch(events)
             await self._advance_locked()
 
@@ -352,9 +352,9 @@ class Operation:
             return
         await self._commit([self._checkpoint(ev.WorldCheckpointed.REASON_START)], applied=False)
 
-    async def _restore_world_after_recovery(self) -> None:
-        """Before interrupted sim skills run again, the world goes back to the last checkpoint
-        the log has (the state after the last finished skill)."""
+    async def _restore_world(self) -> None:
+        """Before a recovered or forked run goes on, the world goes back to the last checkpoint
+        its log has (after a crash: the state after the last finished skill)."""
         checkpoint = self.state.world_checkpoint
         if checkpoint is None or self._world is None or not self._uses_world():
             return

@@ -8,9 +8,10 @@ import contextlib
 import logging
 import signal
 import threading
+from collections.abc import Callable, Coroutine
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import grpc
 
@@ -24,6 +25,7 @@ if TYPE_CHECKING:
     from executive.world import WorldHost
 
 log = logging.getLogger("executive")
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -147,6 +149,24 @@ class EmbeddedExecutive:
     def address(self) -> str:
         assert self._running is not None
         return self._running.address
+
+    @property
+    def app(self) -> Executive:
+        """The application inside (for in-process tools such as `executive rerun`)."""
+        assert self._running is not None
+        return self._running.app
+
+    def submit(self, coroutine: Coroutine[object, object, T]) -> T:
+        """Run `coroutine` on the executive's event loop and wait for its result."""
+        return asyncio.run_coroutine_threadsafe(coroutine, self._loop).result(60)
+
+    def call(self, function: Callable[[], T]) -> T:
+        """Run `function` on the executive's event-loop thread (where its world lives)."""
+
+        async def run() -> T:
+            return function()
+
+        return asyncio.run_coroutine_threadsafe(run(), self._loop).result(60)
 
     def start(self) -> EmbeddedExecutive:
         self._thread.start()

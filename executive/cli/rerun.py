@@ -1,0 +1,51 @@
+"""`executive rerun OP`: execute a past run again in simulation and report how faithful it is."""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+from pathlib import Path
+
+from eventstore import open_sqlite
+from executive import codec
+from executive.aggregate import stream_name
+from executive.cli._common import DEFAULT_DB, console
+from executive.runtime import EmbeddedExecutive, ServeConfig
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("rerun", help="run a past run again (same tree, options, world) and diff")
+    p.add_argument("operation", help="the recorded run (deleted ones too)")
+    p.add_argument("--db", default=DEFAULT_DB, help="the log; the re-run is stored there too")
+    p.add_argument("--timeout", type=float, default=600.0)
+    p.set_defaults(handler=cmd_rerun)
+
+
+async def _events(db: str, operation: str) -> list:
+    async with await open_sqlite(db) as store:
+        return [codec.decode(r) for r in await store.read_stream(stream_name(operation))]
+
+
+def cmd_rerun(args: argparse.Namespace) -> int:
+    from executive.rerun import rerun
+
+    if not Path(args.db).exists():
+        raise SystemExit(f"no event log at {args.db}")
+    events = asyncio.run(_events(args.db, args.operation))
+    if not events:
+        raise SystemExit(f"no run {args.operation!r} in {args.db}")
+    # Room for the re-run beside whatever exists in the log.
+    config = ServeConfig(db=Path(args.db), listen="127.0.0.1:0", max_operations=1_000_000)
+    with EmbeddedExecutive(config) as embedded, console.status("re-running"):
+        report = rerun(embedded, args.operation, events, timeout=args.timeout)
+    console.print(f"re-run {report.rerun} of {report.source}: {report.steps} steps compared")
+    if report.first_difference is None:
+        console.print("[green]identical[/] node transitions and skill results")
+    else:
+        console.print(f"[red]differs at step {report.first_difference}[/]")
+        console.print(f"  recorded: {report.expected or '(run ended)'}")
+        console.print(f"  re-run:   {report.got or '(run ended)'}")
+    if report.world_identical is not None:
+        verdict = "[green]identical[/]" if report.world_identical else "[red]differs[/]"
+        console.print(f"final world state: {verdict}")
+    return 0 if report.identical else 1
