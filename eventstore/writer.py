@@ -259,22 +259,31 @@ class GroupCommitWriter:
         if not batch:
             return
         try:
-            with translate_errors("append"):
-                session = self._session
-                if session is None:
-                    assert self._connection is not None
-                    session = self._session = await self._make_session(self._connection)
-                await self._load_caches(session, batch)
-                plan = self._plan(batch)
-                if plan.rows:
-                    on_commit = self._on_commit
-                    after = None if on_commit is None else partial(on_commit, plan.head)
-                    await session.commit(plan.rows, after, partial(self._answer, plan))
+            session = self._session
+            if session is None:
+                assert self._connection is not None
+                session = self._session = await self._make_session(self._connection)
+            streams = self._streams
+            missing = [r.stream for r in batch if r.stream not in streams]
+            if missing or self._head is None:
+                # The writer is the only one: what it reads stays true until it writes.
+                head, found = await session.load(list(dict.fromkeys(missing)))
+                self._head = head
+                streams.update(found)
+            plan = self._plan(batch)
+            if plan.rows:
+                on_commit = self._on_commit
+                after = None if on_commit is None else partial(on_commit, plan.head)
+                await session.commit(plan.rows, after, partial(self._answer, plan))
         except Exception as exc:
             # Not only database errors: whatever went wrong, each waiter gets an answer
             # and the writer carries on with the next batch.
-            error = exc if isinstance(exc, EventStoreError) else StorageError(f"append: {exc!r}")
-            if error is not exc:
+            if isinstance(exc, EventStoreError):
+                error: EventStoreError = exc
+            else:
+                # str(exc) of a DBAPIError already names the driver error and the SQL.
+                kind = "" if isinstance(exc, SQLAlchemyError) else f"{type(exc).__name__}: "
+                error = StorageError(f"append failed: {kind}{exc}")
                 error.__cause__ = exc
             await self._after_failure()
             for request in batch:
@@ -301,7 +310,8 @@ class GroupCommitWriter:
         stats.batches += 1
         stats.requests += len(plan.accepted)
         stats.events += len(plan.rows)
-        stats.conflicts += sum(isinstance(e, ConcurrencyError) for _, e in plan.rejected)
+        if plan.rejected:
+            stats.conflicts += sum(isinstance(e, ConcurrencyError) for _, e in plan.rejected)
         for request, stored in plan.accepted:
             future = request.future
             if not future.done():
@@ -322,16 +332,6 @@ class GroupCommitWriter:
         if self._connection is not None:
             with contextlib.suppress(SQLAlchemyError):
                 await self._connection.invalidate()
-
-    async def _load_caches(self, session: WriteSession, batch: list[_Append]) -> None:
-        streams = self._streams
-        missing = list({r.stream: None for r in batch if r.stream not in streams})
-        if self._head is not None and not missing:
-            return
-        # The writer is the only one: what it reads now stays true until it writes.
-        head, found = await session.load(missing)
-        self._head = head
-        streams.update(found)
 
     def _plan(self, batch: list[_Append]) -> _Plan:
         # Pure Python: decide each request against the versions as they will be after

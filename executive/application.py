@@ -33,7 +33,7 @@ from executive.errors import (
     OperationNotFoundError,
     PreconditionError,
 )
-from executive.operation import Decide, Operation
+from executive.operation import AT_REST_STREAM, Decide, Operation
 from executive.recovery import RecoveryPolicy
 from executive.snapshots import SnapshotBook
 from skills import SkillRegistry
@@ -116,8 +116,24 @@ class Executive:
             for event in map(codec.decode, await self.store.read_stream(CLOSED_STREAM))
             if isinstance(event, ev.OperationStreamClosed)
         }
-        for stream, _version in await self.store.list_streams():
+        at_rest: dict[str, ev.OperationAtRest] = {}
+        for event in map(codec.decode, await self.store.read_stream(AT_REST_STREAM)):
+            if isinstance(event, ev.OperationAtRest):
+                at_rest[stream_name(event.name)] = event
+        for stream, version in await self.store.list_streams():
             if not stream.startswith(OPERATION_PREFIX) or stream in closed:
+                continue
+            summary = at_rest.get(stream)
+            if summary is not None and summary.version == version:
+                # Finished and unchanged since: no fold now (start-up follows live operations).
+                op = Operation.at_rest(
+                    summary,
+                    store=self.store,
+                    skills=self.skills,
+                    clock=self._clock,
+                    world=self.world,
+                )
+                self._operations[summary.name] = op
                 continue
             records = await self.store.read_stream(stream)
             state = fold([codec.decode(r) for r in records])
@@ -150,6 +166,10 @@ class Executive:
 
     def list(self) -> list[Operation]:
         return list(self._operations.values())
+
+    async def loaded(self, name: str) -> Operation:
+        """`get`, with the operation's whole state folded (blackboard, breakpoints)."""
+        return await self.get(name).loaded()
 
     def get(self, name: str) -> Operation:
         op = self._operations.get(name)

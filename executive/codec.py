@@ -6,7 +6,7 @@ from collections.abc import Iterable
 
 from executive_pb.executive.v1 import audit_pb2, events_pb2
 from google.protobuf import json_format, message_factory
-from google.protobuf.message import Message
+from google.protobuf.message import DecodeError, Message
 
 from eventstore import NewEvent, StoredEvent
 
@@ -20,6 +20,10 @@ _TYPES.update({cls.DESCRIPTOR.name: cls for cls in (audit_pb2.OperationForked,)}
 
 class UnknownEventTypeError(ValueError):
     pass
+
+
+class UndecodableEventError(ValueError):
+    """A stored payload does not parse as its type: the log is damaged."""
 
 
 def encode(event: Message) -> NewEvent:
@@ -37,7 +41,13 @@ def decode(record: StoredEvent) -> Message:
         raise UnknownEventTypeError(
             f"event {record.seq} has type {record.type!r}, which this executive does not know"
         ) from None
-    return cls.FromString(record.data)
+    try:
+        return cls.FromString(record.data)
+    except DecodeError as exc:
+        raise UndecodableEventError(
+            f"event {record.seq} (stream {record.stream!r}, version {record.version}) is not a "
+            f"valid {record.type}: {exc}"
+        ) from exc
 
 
 def to_json_line(record: StoredEvent) -> dict[str, object]:

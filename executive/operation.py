@@ -25,11 +25,19 @@ from bt.cel import CelError, compile_expression
 from bt.engine import Engine, TickOptions, suspend_events
 from bt.state import NodeState, SkillCall
 from bt.status import node_status
-from eventstore import Recorder
+from eventstore import ANY_VERSION, Recorder
 from executive import codec
-from executive.aggregate import OperationState, evolve, observe, stream_name, transition
+from executive.aggregate import (
+    OperationState,
+    evolve,
+    fold,
+    observe,
+    stream_name,
+    transition,
+)
 from executive.controls import abandon_status
 from executive.errors import ExecutiveError
+from executive.lifecycle import TERMINAL
 from executive.recovery import RecoveryPolicy, recovery_events
 from executive.views import run_metadata
 from skills import SkillCanceled, SkillContext, SkillError, SkillRegistry, skill_status
@@ -46,6 +54,7 @@ Decide = Callable[[OperationState, timestamp_pb2.Timestamp], Sequence[Message]]
 
 log = logging.getLogger("executive.operation")
 
+AT_REST_STREAM = "executive-at-rest"
 SKILL_RAISED = 100
 SKILL_TIMED_OUT = 101
 
@@ -74,6 +83,32 @@ class Operation:
         self._view_state: OperationState | None = None
         self._view_version = -1
         self._deciding = False
+        # At rest (terminal) and not folded yet: start-up took this summary instead.
+        self._at_rest: ev.OperationAtRest | None = None
+
+    @classmethod
+    def at_rest(cls, summary: ev.OperationAtRest, **parts: object) -> Operation:
+        """A finished operation from its summary; folded from its stream on first need."""
+        state = OperationState(
+            name=summary.name,
+            version=summary.version,
+            state=summary.metadata.operation_state,
+            error=summary.error if summary.HasField("error") else None,
+            error_code=summary.error_code,
+            result=summary.result if summary.has_result else None,
+        )
+        op = cls(state, **parts)  # type: ignore[arg-type]
+        op._at_rest = summary
+        return op
+
+    async def loaded(self) -> Operation:
+        """This operation with its whole state folded (for commands and blackboard reads)."""
+        if self._at_rest is not None:
+            records = await self._store.read_stream(stream_name(self.name))
+            state = fold([codec.decode(r) for r in records])
+            state.version = len(records)
+            self.state, self._at_rest, self._view_version = state, None, -1
+        return self
 
     @property
     def name(self) -> str:
@@ -83,7 +118,11 @@ class Operation:
 
     def metadata(self) -> run_metadata_pb2.RunMetadata:
         """The RunMetadata of the committed state (never of a step still being appended)."""
-        if not self._deciding and self._view_version != self.state.version:
+        if self._at_rest is not None and self._view_version != self.state.version:
+            self._view = self._at_rest.metadata
+            self._view_state = copy.copy(self.state)
+            self._view_version = self.state.version
+        elif not self._deciding and self._view_version != self.state.version:
             self._view = run_metadata(self.state)
             self._view_state = copy.copy(self.state)
             self._view_version = self.state.version
@@ -116,6 +155,7 @@ class Operation:
 
         A rejected command is recorded with its reason and the error is re-raised.
         """
+        await self.loaded()
         async with self._lock:
             now = self._clock()
             record.at.CopyFrom(now)
@@ -288,12 +328,34 @@ class Operation:
             for event in events:
                 evolve(self.state, event)
         self.state.version = base + len(events)
+        if self.state.state in TERMINAL and any(
+            isinstance(e, ev.OperationStateChanged) and e.to_state in TERMINAL for e in events
+        ):
+            await self._record_at_rest()
         async with self._changed:
             self._changed.notify_all()
 
-    async def _rebuild(self) -> None:
-        from executive.aggregate import fold
+    async def _record_at_rest(self) -> None:
+        """Best effort after the commit: a start-up that finds no summary (or an older one)
+        folds the stream, which is only slower."""
+        s = self.state
+        summary = ev.OperationAtRest(
+            name=s.name,
+            version=s.version,
+            metadata=run_metadata(s),
+            error_code=s.error_code,
+            has_result=s.result is not None,
+        )
+        if s.error is not None:
+            summary.error.CopyFrom(s.error)
+        if s.result is not None:
+            summary.result.CopyFrom(s.result)
+        try:
+            await self._store.append(AT_REST_STREAM, codec.encode_all([summary]), ANY_VERSION)
+        except Exception:
+            log.exception("could not record %s at rest; start-up will fold it", s.name)
 
+    async def _rebuild(self) -> None:
         records = await self._store.read_stream(stream_name(self.name))
         self.state = fold([codec.decode(r) for r in records])
 

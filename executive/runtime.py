@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, TypeVar
 
 import grpc
 
-from eventstore import EventStoreError, StorageError, open_sqlite
+from eventstore import EventStoreError, StorageError, open_sqlite, verify
 from executive.application import Executive, ExecutiveConfig
 from executive.recovery import RecoveryPolicy
 from executive.service.server import build_server
@@ -38,6 +38,7 @@ class ServeConfig:
     sim: bool = True  # offer the simulated cell and its sim.* skills
     scene: str = "pick_and_place"  # the world before any run names a scene
     meshcat: bool = False  # serve a live 3D view on localhost (paced at real time)
+    verify_on_start: bool = True  # check the log's hash chain before serving from it
 
 
 def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
@@ -96,6 +97,18 @@ async def start_executive(
         store = await open_sqlite(config.db)
     except EventStoreError as exc:
         raise StorageError(f"cannot open the event log {config.db}: {exc}") from exc
+    if config.verify_on_start:
+        try:
+            report = await verify(store)
+        except EventStoreError as exc:
+            await store.close()
+            raise StorageError(f"cannot read the event log {config.db}: {exc}") from exc
+        if not report.ok:
+            await store.close()
+            raise StorageError(
+                f"the event log {config.db} fails verification at seq {report.first_bad_seq} "
+                f"({report.problem}): {report.detail}; refusing to serve from it"
+            )
     try:
         world = _world_host(config)
         app = Executive(
@@ -108,8 +121,10 @@ async def start_executive(
         )
         try:
             await app.start()
-        except EventStoreError as exc:
-            raise StorageError(f"cannot rebuild from the event log {config.db}: {exc}") from exc
+        except Exception as exc:  # an undecodable or inconsistent log: refuse, do not guess
+            raise StorageError(
+                f"cannot rebuild from the event log {config.db}: {type(exc).__name__}: {exc}"
+            ) from exc
         server, port = await build_server(app, config.listen)
         await server.start()
     except BaseException:

@@ -38,6 +38,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--meshcat", action="store_true", help="serve a live 3D view of the cell on localhost"
     )
+    p.add_argument(
+        "--no-verify",
+        action="store_true",
+        help="skip checking the log's hash chain at start-up (faster on a huge trusted log)",
+    )
     p.set_defaults(handler=cmd_serve)
 
 
@@ -51,6 +56,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
         sim=not args.no_sim,
         scene=args.scene,
         meshcat=args.meshcat,
+        verify_on_start=not args.no_verify,
     )
     asyncio.run(serve(config))
     return 0

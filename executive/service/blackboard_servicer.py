@@ -30,7 +30,7 @@ class BlackboardServicer(pb_grpc.ExecutiveBlackboardServicer):
     async def GetBlackboardValue(
         self, request: pb.GetBlackboardValueRequest, context: grpc.aio.ServicerContext
     ) -> pb.BlackboardValue:
-        op = self.app.get(request.operation_name)
+        op = await self.app.loaded(request.operation_name)
         scope = blackboard.scope_of(request.scope)
         value = blackboard.lookup(op.state, request.key, scope)
         return _value(op.name, scope, request.key, value)
@@ -39,7 +39,7 @@ class BlackboardServicer(pb_grpc.ExecutiveBlackboardServicer):
     async def ListBlackboardValues(
         self, request: pb.ListBlackboardValuesRequest, context: grpc.aio.ServicerContext
     ) -> pb.ListBlackboardValuesResponse:
-        op = self.app.get(request.operation_name)
+        op = await self.app.loaded(request.operation_name)
         out = pb.ListBlackboardValuesResponse()
         for scope, values in sorted(op.state.run.blackboard.items()):
             if request.HasField("scope") and scope != blackboard.scope_of(request.scope):
@@ -81,7 +81,7 @@ class BlackboardServicer(pb_grpc.ExecutiveBlackboardServicer):
     async def CreateBlackboardSnapshot(
         self, request: pb.CreateBlackboardSnapshotRequest, context: grpc.aio.ServicerContext
     ) -> pb.CreateBlackboardSnapshotResponse:
-        op = self.app.get(request.operation_name)
+        op = await self.app.loaded(request.operation_name)
         values = [
             ev.BlackboardValueSet(scope=scope, key=key, value=value)
             for scope, scoped in sorted(op.state.run.blackboard.items())

@@ -224,7 +224,7 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
     async def ListBreakpoints(
         self, request: pb.ListBreakpointsRequest, context: grpc.aio.ServicerContext
     ) -> pb.ListBreakpointsResponse:
-        op = self.app.get(request.name)
+        op = await self.app.loaded(request.name)
         return pb.ListBreakpointsResponse(breakpoints=controls.breakpoints(op.state))
 
     @translate_errors

@@ -246,7 +246,10 @@ def test_stream_filters_by_stream_and_prefix(cell: Cell) -> None:
     with pytest.raises(grpc.RpcError):
         cell.client.start("no-such-operation")  # a rejection: in the "executive" stream
     everything = list(_stream(stub))
-    assert {e.stream for e in everything} == {stream_name(op.name), "executive"}
+    # The executive's own streams: refused commands, and the summary of the finished run.
+    assert {e.stream for e in everything} == {
+        stream_name(op.name), "executive", "executive-at-rest"
+    }
     assert list(_stream(stub, stream_prefix="operation-")) == mine
     later = list(_stream(stub, from_seq=mine[-3].seq, streams=[stream_name(op.name)]))
     assert later == mine[-3:]

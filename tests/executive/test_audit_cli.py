@@ -182,7 +182,10 @@ def test_log_tail_follows_new_events_as_they_commit(cell: Cell) -> None:
             seen.append(lines.get(timeout=max(deadline - time.monotonic(), 0.1)))
         seqs = [int(x.split()[0]) for x in seen]
         assert seqs == list(range(seqs[0], seqs[0] + len(seqs)))  # every event, once, in order
-        assert seqs[-1] == len(log_records(cell.db))
+        # The terminal transition is the run's last event; only the executive's summary of the
+        # finished run (stream executive-at-rest) may follow it.
+        after = log_records(cell.db)[seqs[-1]:]
+        assert {r.stream for r in after} <= {"executive-at-rest"}
     finally:
         tail.terminate()
         tail.wait(timeout=10)

@@ -87,9 +87,44 @@ def test_start_up_does_not_read_the_streams_of_deleted_operations(cell: Cell) ->
             "UPDATE events SET data = x'ff00ff' WHERE stream = ?", (stream_name(op.name),)
         ).rowcount
     assert changed > 0
+    import dataclasses
+
     from executive.client import ExecutiveClient
     from executive.runtime import EmbeddedExecutive
 
-    cell.embedded = EmbeddedExecutive(cell._config()).start()
+    # Without the start-up verification (which would refuse this log, see tests/crash).
+    config = dataclasses.replace(cell._config(), verify_on_start=False)
+    cell.embedded = EmbeddedExecutive(config).start()
     cell.client = ExecutiveClient(cell.embedded.address)
     assert [o.name for o in cell.client.list()] == [kept.name]
+
+
+def test_a_finished_operation_is_taken_at_rest_and_folded_when_needed(cell: Cell) -> None:
+    from tests.conftest import log
+    from tests.trees import blackboard, root, seq
+
+    op = cell.client.create(tree(root(seq(log("kept", name="l", into="k"), name="s"))))
+    cell.client.start(op.name)
+    done = cell.client.wait_for(op.name, lambda o: o.done)
+    assert any(
+        isinstance(e, ev.OperationAtRest) for e in events_of_stream(cell, "executive-at-rest")
+    )
+    cell.restart()
+    at_rest = cell.app.get(op.name)
+    assert at_rest._at_rest is not None  # not folded by start-up
+    assert cell.client.get(op.name) == done  # the same answer, byte for byte
+    assert blackboard(cell, done) == {"k": "kept"}  # folded on demand
+    cell.client.reset(op.name)
+    cell.client.start(op.name)
+    assert state_of(cell.client.wait_for(op.name, lambda o: o.done)) == S.SUCCEEDED
+    cell.restart()  # the summary is older than the stream now: it is folded, not taken
+    assert cell.app.get(op.name)._at_rest is not None  # ...and the newer summary is taken
+    assert state_of(cell.client.get(op.name)) == S.SUCCEEDED
+
+
+def events_of_stream(cell: Cell, stream: str) -> list[object]:
+    async def read() -> list[object]:
+        async with await open_sqlite(cell.db) as store:
+            return [codec.decode(r) for r in await store.read_stream(stream)]
+
+    return asyncio.run(read())

@@ -138,6 +138,24 @@ class OperationDeleted(_message.Message):
     at: _timestamp_pb2.Timestamp
     def __init__(self, at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
 
+class OperationAtRest(_message.Message):
+    __slots__ = ("name", "version", "metadata", "error", "error_code", "result", "has_result")
+    NAME_FIELD_NUMBER: _ClassVar[int]
+    VERSION_FIELD_NUMBER: _ClassVar[int]
+    METADATA_FIELD_NUMBER: _ClassVar[int]
+    ERROR_FIELD_NUMBER: _ClassVar[int]
+    ERROR_CODE_FIELD_NUMBER: _ClassVar[int]
+    RESULT_FIELD_NUMBER: _ClassVar[int]
+    HAS_RESULT_FIELD_NUMBER: _ClassVar[int]
+    name: str
+    version: int
+    metadata: _run_metadata_pb2.RunMetadata
+    error: _extended_status_pb2.ExtendedStatus
+    error_code: int
+    result: _any_pb2.Any
+    has_result: bool
+    def __init__(self, name: _Optional[str] = ..., version: _Optional[int] = ..., metadata: _Optional[_Union[_run_metadata_pb2.RunMetadata, _Mapping]] = ..., error: _Optional[_Union[_extended_status_pb2.ExtendedStatus, _Mapping]] = ..., error_code: _Optional[int] = ..., result: _Optional[_Union[_any_pb2.Any, _Mapping]] = ..., has_result: _Optional[bool] = ...) -> None: ...
+
 class OperationStreamClosed(_message.Message):
     __slots__ = ("name", "stream", "version")
     NAME_FIELD_NUMBER: _ClassVar[int]

@@ -1,0 +1,1 @@
+"""Crash tests: a real `executive serve` subprocess SIGKILLed at random moments."""
