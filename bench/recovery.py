@@ -51,11 +51,13 @@ from google.protobuf.message import Message
 from rich.console import Console
 from rich.table import Table
 
-from eventstore import NO_STREAM, NewEvent, open_sqlite
+from eventstore import ANY_VERSION, NO_STREAM, NewEvent, open_sqlite, verify
 from executive import codec
-from executive.aggregate import stream_name
+from executive.aggregate import fold, stream_name
 from executive.application import Executive, ExecutiveConfig
+from executive.operation import AT_REST_STREAM
 from executive.runtime import ServeConfig, default_skills, start_executive
+from executive.views import run_metadata
 
 S = run_metadata_pb2.RunMetadata.State
 REPO = Path(__file__).resolve().parents[1]
@@ -170,6 +172,22 @@ class Cloner:
             or (isinstance(e, ev.CommandRecorded) and e.operation_name)
         ]
 
+    def at_rest(self, name: str) -> NewEvent:
+        """The summary the executive writes when such an operation finishes."""
+        state = fold(self.events)
+        summary = ev.OperationAtRest(
+            name=name,
+            version=len(self.events),
+            metadata=run_metadata(state),
+            error_code=state.error_code,
+            has_result=state.result is not None,
+        )
+        if state.error is not None:
+            summary.error.CopyFrom(state.error)
+        if state.result is not None:
+            summary.result.CopyFrom(state.result)
+        return codec.encode(summary)
+
     def clone(self, name: str) -> list[NewEvent]:
         out = list(self.encoded)
         for i in self.named:
@@ -205,7 +223,31 @@ async def write_log(
                 *(store.append(stream_name(n), events, NO_STREAM) for n, events in chunk)
             )
             written += sum(len(events) for _, events in chunk)
+    write_log.finished_names = [name for name, _ in jobs[:operations]]  # type: ignore[attr-defined]
     return written, suspended, time.perf_counter() - began
+
+
+async def add_summaries(db: Path, recorded: Recorded, names: list[str]) -> None:
+    """Append the at-rest summaries the executive would have written for finished `names`."""
+    short, long = (Cloner(f) for f in recorded.finished)
+    lengths: dict[int, Cloner] = {len(short.events): short, len(long.events): long}
+    async with await open_sqlite(db) as store:
+        versions = dict(await store.list_streams())
+        batch = [
+            lengths[versions[stream_name(name)]].at_rest(name)
+            for name in names
+            if versions.get(stream_name(name)) in lengths
+        ]
+        for start in range(0, len(batch), 1000):
+            await store.append(AT_REST_STREAM, batch[start : start + 1000], ANY_VERSION)
+
+
+async def verify_seconds(db: Path) -> float:
+    async with await open_sqlite(db) as store:
+        began = time.perf_counter()
+        report = await verify(store)
+        assert report.ok, report
+        return time.perf_counter() - began
 
 
 # --- start-up -------------------------------------------------------------------------------
@@ -369,6 +411,7 @@ def run(console: Console, directory: Path, args: argparse.Namespace) -> None:
         events, suspended, took = asyncio.run(
             write_log(db, recorded, args.operations, args.events, args.live)
         )
+        finished_names = write_log.finished_names  # type: ignore[attr-defined]
         _, small_suspended, _ = asyncio.run(write_log(small, recorded, 0, 0, args.live))
     size = sum(p.stat().st_size for p in directory.glob("large.db*"))
     log = Table(title="the log")
@@ -384,44 +427,69 @@ def run(console: Console, directory: Path, args: argparse.Namespace) -> None:
     )
     console.print(log)
 
+    summarized = directory / "summarized.db"
+    for suffix in ("", "-wal", "-shm"):
+        if Path(f"{db}{suffix}").exists():
+            shutil.copyfile(f"{db}{suffix}", f"{summarized}{suffix}")
+    with console.status("adding the at-rest summaries"):
+        asyncio.run(add_summaries(summarized, recorded, finished_names))
+
     max_operations = args.operations + args.live + 10
-    scans, decodes, opens, rebuilds = [], [], [], []
-    with console.status("start-up"):
-        for _ in range(args.rounds):
-            copy = directory / "copy.db"
-            shutil.copyfile(db, copy)  # recovery writes: every round starts from the same log
-            scan, n = raw_scan(copy, decode=False)
-            decode, _ = raw_scan(copy, decode=True)
-            opened, rebuilt, count = asyncio.run(executive_start(copy, max_operations))
-            assert n == events and count == args.operations + args.live, (n, count)
-            scans.append(scan)
-            decodes.append(decode)
-            opens.append(opened)
-            rebuilds.append(rebuilt)
-            for path in directory.glob("copy.db*"):
-                path.unlink()
     med = statistics.median
     table = Table(title=f"start-up on {events:,} events (seconds, median of {args.rounds})")
-    for column in ("raw scan", "raw scan + decode", "executive open", "rebuild", "open+rebuild"):
+    for column in (
+        "log",
+        "raw scan",
+        "raw scan + decode",
+        "executive open",
+        "rebuild",
+        "open+rebuild",
+        "executive / raw",
+        "verify chain",
+    ):
         table.add_column(column, justify="right")
-    table.add_column("executive / raw", justify="right")
-    total = med(opens) + med(rebuilds)
-    table.add_row(
-        f"{med(scans):.2f}",
-        f"{med(decodes):.2f}",
-        f"{med(opens):.2f}",
-        f"{med(rebuilds):.2f}",
-        f"{total:.2f}",
-        f"{total / med(decodes):.1f}x (goal <= 2x)",
-    )
+    for label, source in (("no summaries", db), ("with at-rest summaries", summarized)):
+        scans, decodes, opens, rebuilds, verifies = [], [], [], [], []
+        with console.status(f"start-up, {label}"):
+            for _ in range(args.rounds):
+                copy = directory / "copy.db"
+                for suffix in ("", "-wal", "-shm"):
+                    if Path(f"{source}{suffix}").exists():
+                        shutil.copyfile(f"{source}{suffix}", f"{copy}{suffix}")
+                scan, n = raw_scan(copy, decode=False)
+                decode, _ = raw_scan(copy, decode=True)
+                opened, rebuilt, count = asyncio.run(executive_start(copy, max_operations))
+                assert count == args.operations + args.live, (n, count)
+                verifies.append(asyncio.run(verify_seconds(copy)))
+                scans.append(scan)
+                decodes.append(decode)
+                opens.append(opened)
+                rebuilds.append(rebuilt)
+                for path in directory.glob("copy.db*"):
+                    path.unlink()
+        total = med(opens) + med(rebuilds)
+        table.add_row(
+            label,
+            f"{med(scans):.2f}",
+            f"{med(decodes):.2f}",
+            f"{med(opens):.2f}",
+            f"{med(rebuilds):.2f}",
+            f"{total:.2f}",
+            f"{total / med(decodes):.2f}x",
+            f"{med(verifies):.2f}",
+        )
     console.print(table)
+    console.print(
+        "goal: <= 2x the raw scan + decode without summaries, far below with them; "
+        "`executive serve` also verifies the chain at start-up (--no-verify skips)"
+    )
 
     crash = Table(title="SIGKILL → a resumed operation RUNNING again (seconds)")
     for column in ("log", "kill → serving", "ResumeOperation → RUNNING", "kill → RUNNING"):
         crash.add_column(column, justify="right")
     with console.status("kill → RUNNING"):
         for label, path, name in (
-            (f"{events:,} events", db, suspended[0]),
+            (f"{events:,} events, with summaries", summarized, suspended[0]),
             (f"{args.live} live operations only", small, small_suspended[0]),
         ):
             to_serving, to_running, total_time = kill_to_running(path, name, max_operations)
