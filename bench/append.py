@@ -186,10 +186,11 @@ async def bench_raw(
 async def run(scenarios: list[Scenario], rounds: int, *, hash_column: bool = True) -> Table:
     """Run every scenario ``rounds`` times with both writers into a table.
 
-    The figures are medians over the rounds. fsync latency on a shared machine drifts
-    by tens of percent within seconds: short runs, alternating which writer goes
-    first, expose both to the same drift, and each run gets a fresh directory so that
-    neither pays for the other's files being written back or deleted.
+    The figures are medians over the rounds (for ours/raw, of each round's ratio).
+    fsync latency on a shared machine drifts by tens of percent within seconds: short
+    runs, alternating which writer goes first, expose both to the same drift, and each
+    run gets a fresh directory so that neither pays for the other's files being
+    written back or deleted.
     """
     title = f"append throughput (events/s, higher is better; median of {rounds})"
     if not hash_column:
@@ -210,12 +211,15 @@ async def run(scenarios: list[Scenario], rounds: int, *, hash_column: bool = Tru
                 rates[contender].append(measured[0])
                 batch[contender] = measured[1]
         ours, raw = statistics.median(rates["ours"]), statistics.median(rates["raw"])
+        # Each round's two runs are adjacent in time: the median of their ratios is
+        # steadier than the ratio of the medians when the disk's latency drifts.
+        ratio = statistics.median(o / r for o, r in zip(rates["ours"], rates["raw"], strict=True))
         table.add_row(
             str(scenario.appenders),
             str(scenario.events),
             f"{ours:,.0f}",
             f"{raw:,.0f}",
-            f"{ours / raw:.2f}",
+            f"{ratio:.2f}",
             f"{batch['ours']:.0f} / {batch['raw']:.0f}",
         )
     return table
@@ -228,7 +232,7 @@ def main() -> None:
     parser.add_argument("--appenders", type=int, nargs="+", default=[1, 50])
     parser.add_argument("--per-append", type=int, default=5, help="events per append")
     parser.add_argument("--size", type=int, default=200, help="payload bytes")
-    parser.add_argument("--rounds", type=int, default=5, help="runs per scenario (median)")
+    parser.add_argument("--rounds", type=int, default=7, help="runs per scenario (median)")
     parser.add_argument(
         "--raw-without-hash",
         action="store_true",

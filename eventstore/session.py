@@ -29,7 +29,6 @@ __all__ = [
     "ROW_KEYS",
     "AfterCommit",
     "CoreWriteSession",
-    "OnDurable",
     "Row",
     "StreamHead",
     "WriteSession",
@@ -53,9 +52,6 @@ StreamHead = tuple[int, bytes]
 AfterCommit = Callable[[], None]
 """Blocking work to run once a batch is durable (never on the event loop's thread)."""
 
-OnDurable = Callable[[], None]
-"""Non-blocking work to run on the event loop once a batch is durable."""
-
 
 class WriteSession(Protocol):
     """What the writer needs of its connection."""
@@ -68,22 +64,13 @@ class WriteSession(Protocol):
         """
         ...
 
-    async def commit(
-        self, rows: list[Row], after_commit: AfterCommit | None, on_durable: OnDurable
-    ) -> None:
-        """Insert ``rows`` and commit, all or nothing; then call the two hooks.
-
-        Args:
-            rows: The rows, in seq order.
-            after_commit: Called once the commit returned, off the event loop.
-            on_durable: Called on the event loop after ``after_commit``, no later than
-                this coroutine returns: a session whose commit ends on another thread
-                schedules it from there, which answers the appenders one turn of the
-                loop earlier than the writer's task can.
+    async def commit(self, rows: list[Row], after_commit: AfterCommit | None) -> None:
+        """Insert ``rows`` (in seq order) and commit, all or nothing; then call
+        ``after_commit`` off the event loop.
 
         Raises:
             sqlalchemy.exc.SQLAlchemyError: The insert or the commit failed; nothing of
-                the rows is in the database (and neither hook is called).
+                the rows is in the database (and ``after_commit`` is not called).
         """
         ...
 
@@ -163,9 +150,7 @@ class CoreWriteSession:
             }
         return head, found
 
-    async def commit(
-        self, rows: list[Row], after_commit: AfterCommit | None, on_durable: OnDurable
-    ) -> None:
+    async def commit(self, rows: list[Row], after_commit: AfterCommit | None) -> None:
         connection = self._connection
         parameters: list[Any] = (
             rows if self._positional else [dict(zip(ROW_KEYS, row, strict=True)) for row in rows]
@@ -174,4 +159,3 @@ class CoreWriteSession:
             await connection.exec_driver_sql(self._insert_sql, parameters)
         if after_commit is not None:
             await asyncio.to_thread(after_commit)
-        on_durable()

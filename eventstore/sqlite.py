@@ -44,7 +44,6 @@ from .chain import Head
 from .migrate import upgrade_to_head
 from .session import (
     AfterCommit,
-    OnDurable,
     Row,
     StreamHead,
     compile_insert,
@@ -64,7 +63,6 @@ T = TypeVar("T")
 # aiosqlite runs every call as a function on its connection's thread; its private
 # ``_execute`` lets us send our own function (INSERT + COMMIT) as one call. It has been
 # there since aiosqlite's first release; without it we fall back to the public calls.
-_EARLY = True
 _HAS_EXECUTE = callable(getattr(aiosqlite.Connection, "_execute", None))
 
 
@@ -99,17 +97,6 @@ def _install_pragmas(engine: Any, busy_timeout_ms: int, *, explicit_begin: bool)
         @event.listens_for(engine, "begin")
         def _on_begin(connection: Connection) -> None:
             connection.exec_driver_sql("BEGIN IMMEDIATE")
-
-
-def _fail(future, exc):
-    if not future.done():
-        future.set_exception(exc)
-
-
-def _succeed(future, on_durable):
-    on_durable()
-    if not future.done():
-        future.set_result(None)
 
 
 def _first(rows: Iterable[Any]) -> Any:
@@ -160,15 +147,11 @@ class _AiosqliteWriteSession:
 
         return await self._run(work, head_sql)
 
-    async def commit(
-        self, rows: list[Row], after_commit: AfterCommit | None, on_durable: OnDurable
-    ) -> None:
+    async def commit(self, rows: list[Row], after_commit: AfterCommit | None) -> None:
         sql = self._insert_sql
         if not _HAS_EXECUTE:
             await self._commit_with_public_calls(rows, after_commit)
-            on_durable()
             return
-        loop = asyncio.get_running_loop()
         driver = self._driver
 
         def work() -> None:
@@ -185,28 +168,7 @@ class _AiosqliteWriteSession:
                 raise
             if after_commit is not None:
                 after_commit()
-            # Scheduled before aiosqlite schedules the answer to this call: the
-            # appenders run in the same turn as the writer's task, not one turn ahead.
-            if _EARLY == "tx":
-                loop.call_soon_threadsafe(_succeed, done, on_durable)
-            elif _EARLY:
-                loop.call_soon_threadsafe(on_durable)
 
-        if _EARLY == "tx":
-            done = loop.create_future()
-
-            def job() -> None:
-                try:
-                    work()
-                except BaseException as exc:
-                    loop.call_soon_threadsafe(_fail, done, exc)
-
-            driver._tx.put_nowait((None, job))
-            try:
-                await done
-            except sqlite3.Error as exc:
-                raise DBAPIError.instance(sql, None, exc, sqlite3.Error) from exc
-            return
         try:
             await driver._execute(work)
         except sqlite3.Error as exc:

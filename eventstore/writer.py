@@ -88,7 +88,6 @@ class _Plan:
     rows: list[Row]
     head: Head
     streams: dict[str, StreamHead]
-    answered: bool = False
 
 
 @dataclass(slots=True)
@@ -274,7 +273,7 @@ class GroupCommitWriter:
             if plan.rows:
                 on_commit = self._on_commit
                 after = None if on_commit is None else partial(on_commit, plan.head)
-                await session.commit(plan.rows, after, partial(self._answer, plan))
+                await session.commit(plan.rows, after)
         except Exception as exc:
             # Not only database errors: whatever went wrong, each waiter gets an answer
             # and the writer carries on with the next batch.
@@ -296,14 +295,11 @@ class GroupCommitWriter:
                 if not request.future.done():
                     request.future.set_exception(StoreClosedError("the event store is closed"))
             raise
-        self._answer(plan)  # If the session has not already.
+        self._answer(plan)
 
     def _answer(self, plan: _Plan) -> None:
         # Only once the batch is durable: take it into the caches and the counters,
         # resolve every waiter, publish the events.
-        if plan.answered:
-            return
-        plan.answered = True
         self._head = plan.head
         self._streams.update(plan.streams)
         stats = self.stats

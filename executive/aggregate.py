@@ -186,7 +186,8 @@ def _recovered(s: OperationState, e: ev.OperationRecovered) -> None:
 
 def _world_checkpointed(s: OperationState, e: ev.WorldCheckpointed) -> None:
     s.world_checkpoint = e
-    if e.reason in (ev.WorldCheckpointed.REASON_RESTORED, ev.WorldCheckpointed.REASON_START):
+    # Only a restore makes the cell match the log again (a fork's copied history has START).
+    if e.reason == ev.WorldCheckpointed.REASON_RESTORED:
         s.world_stale = False
 
 

@@ -214,3 +214,56 @@ def test_serve_with_meshcat_serves_the_live_view(tmp_path: Path) -> None:
         server.terminate()
         server.wait(timeout=20)
         server.stdout.close()  # type: ignore[union-attr]
+
+
+def test_a_fork_after_the_pick_resumes_to_the_same_world(sim_cell: Cell) -> None:
+    import asyncio
+
+    from executive_pb.executive.v1 import audit_pb2, audit_pb2_grpc
+
+    from eventstore import open_sqlite
+    from executive import codec
+    from executive.aggregate import stream_name
+
+    op = sim_cell.client.create(pick_and_place())
+    sim_cell.client.start(op.name, scene_id="pick_and_place", simulation_mode=REALITY)
+    sim_cell.client.wait_for(op.name, lambda o: o.done, timeout=60)
+    final = world_of(sim_cell).snapshot()
+    sim_cell.client.delete(op.name)  # a deleted run can still be forked
+
+    async def records():  # type: ignore[no-untyped-def]
+        async with await open_sqlite(sim_cell.db) as store:
+            return await store.read_stream(stream_name(op.name))
+
+    after_pick = next(
+        r.seq
+        for r in asyncio.run(records())
+        if r.type == "WorldCheckpointed"
+        and codec.decode(r).reason == ev.WorldCheckpointed.REASON_SKILL_FINISHED
+    )
+    stub = audit_pb2_grpc.AuditStub(sim_cell.client.channel)
+    fork = stub.ForkRun(audit_pb2.ForkRunRequest(name=op.name, seq=after_pick))
+    md = metadata_of(sim_cell.client.get(fork.name))
+    assert md.operation_state == S.SUSPENDED
+    # The pick's call had returned (its node finishes on resume, without running it again).
+    assert state(md, "place it on the target") == "ACCEPTED"
+    # Whatever the cell holds now (the end of the original), resuming the fork puts it back
+    # to the checkpoint after the pick: the place runs from there, to the same end.
+    sim_cell.client.resume(fork.name)
+    done = sim_cell.client.wait_for(fork.name, lambda o: o.done, timeout=60)
+    assert state_of(done) == S.SUCCEEDED
+    assert world_of(sim_cell).snapshot() == final
+    restored = [
+        m
+        for m in checkpoints(sim_cell, fork.name)
+        if m.reason == ev.WorldCheckpointed.REASON_RESTORED
+    ]
+    assert len(restored) == 1
+    events = stream_events(sim_cell, fork.name)
+    forked_at = next(i for i, e in enumerate(events) if type(e).__name__ == "OperationForked")
+    again = [
+        e
+        for e in events[forked_at:]
+        if isinstance(e, ev.SkillCallStarted) and e.skill_id == "sim.pick"
+    ]
+    assert len(again) == 1  # the copied history's own call; the fork did not pick again
