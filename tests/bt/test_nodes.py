@@ -9,18 +9,14 @@ from __future__ import annotations
 
 import grpc
 import pytest
-from executive_pb.intrinsic.executive import (
-    behavior_tree_pb2,
-    run_metadata_pb2,
-)
-from executive_pb.intrinsic.status import extended_status_pb2
-from google.longrunning import operations_pb2
 from google.protobuf import wrappers_pb2
 from google.rpc import code_pb2
 
 from executive.client import metadata_of
 from tests.conftest import Cell, fail, log, task, wait
 from tests.trees import (
+    BehaviorTree,
+    ExtendedStatus,
     blackboard,
     blackboard_value,
     branch,
@@ -48,15 +44,6 @@ from tests.trees import (
     string_item,
     task_state,
 )
-
-BehaviorTree = behavior_tree_pb2.BehaviorTree
-Node = BehaviorTree.Node
-TaskState = BehaviorTree.TaskNode
-CondState = BehaviorTree.Condition
-RunMetadata = run_metadata_pb2.RunMetadata
-S = RunMetadata.State
-ExtendedStatus = extended_status_pb2.ExtendedStatus
-Operation = operations_pb2.Operation
 
 # --- sequence -----------------------------------------------------------------------------------
 

@@ -69,24 +69,8 @@ def _free_port() -> int:
 
 
 def test_serve_and_drive_it_with_ops(tmp_path: Path) -> None:
-    address = f"127.0.0.1:{_free_port()}"
-    server = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "executive.cli",
-            "serve",
-            "--db",
-            str(tmp_path / "s.db"),
-            "--listen",
-            address,
-        ],
-        cwd=tmp_path,
-        stdout=subprocess.PIPE,
-        text=True,
-    )
+    server, address = _serve(tmp_path)
     try:
-        assert "serving on" in server.stdout.readline()  # type: ignore[union-attr]
         run = executive(
             "run", str(ROOT / "examples" / "hello.textproto"), "--server", address, cwd=tmp_path
         )
@@ -102,9 +86,7 @@ def test_serve_and_drive_it_with_ops(tmp_path: Path) -> None:
         executive("ops", "delete", "--server", address, cwd=tmp_path)
         assert "ACCEPTED" not in executive("ops", "list", "--server", address, cwd=tmp_path).stdout
     finally:
-        server.terminate()
-        assert server.wait(timeout=20) == 0  # SIGTERM stops it gracefully
-        server.stdout.close()  # type: ignore[union-attr]
+        _stop(server)  # SIGTERM stops it gracefully, exit code 0
 
 
 STEPPED_TREE = """
