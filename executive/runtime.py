@@ -39,6 +39,9 @@ class ServeConfig:
     scene: str = "pick_and_place"  # the world before any run names a scene
     meshcat: bool = False  # serve a live 3D view on localhost (paced at real time)
     verify_on_start: bool = True  # check the log's hash chain before serving from it
+    # Keep the log's head (seq, hash) in this file after every commit; on start the log must
+    # still contain it, which detects a truncated tail. Best kept out of reach of the db's editors.
+    head_file: Path | None = None
 
 
 def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
@@ -94,7 +97,7 @@ async def start_executive(
     `EventStoreError` naming the file: better not to serve than to serve a wrong state.
     """
     try:
-        store = await open_sqlite(config.db)
+        store = await open_sqlite(config.db, head_file=config.head_file)
     except EventStoreError as exc:
         raise StorageError(f"cannot open the event log {config.db}: {exc}") from exc
     if config.verify_on_start:

@@ -43,6 +43,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="skip checking the log's hash chain at start-up (faster on a huge trusted log)",
     )
+    p.add_argument(
+        "--head-file",
+        type=Path,
+        help="write the log's head (seq and hash) here after every commit; on start the log "
+        "must still contain it (a cut-off tail is refused)",
+    )
     p.set_defaults(handler=cmd_serve)
 
 
@@ -57,6 +63,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
         scene=args.scene,
         meshcat=args.meshcat,
         verify_on_start=not args.no_verify,
+        head_file=args.head_file,
     )
     asyncio.run(serve(config))
     return 0

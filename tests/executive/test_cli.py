@@ -197,3 +197,33 @@ def test_serve_refuses_a_corrupt_log_naming_it(tmp_path: Path) -> None:
     assert out.returncode == 3
     assert "cannot open the event log" in out.stderr and "bad.db" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_serve_keeps_a_head_file_and_refuses_a_log_cut_off_before_it(tmp_path: Path) -> None:
+    import sqlite3
+
+    head = tmp_path / "head.json"
+    server, address = _serve(tmp_path, "--head-file", str(head))
+    try:
+        run = executive(
+            "run", str(ROOT / "examples" / "hello.textproto"), "--server", address, cwd=tmp_path
+        )
+        assert run.returncode == 0, run.stderr
+    finally:
+        _stop(server)
+    written = json.loads(head.read_text())
+    with sqlite3.connect(tmp_path / "s.db") as raw:
+        last = raw.execute("SELECT max(seq) FROM events").fetchone()[0]
+        assert written["seq"] == last
+        raw.execute("DELETE FROM events WHERE seq = ?", (last,))  # cut off the tail
+    out = executive(
+        "serve",
+        "--db",
+        str(tmp_path / "s.db"),
+        "--listen",
+        "127.0.0.1:0",
+        "--head-file",
+        str(head),
+        cwd=tmp_path,
+    )
+    assert out.returncode == 3 and "s.db" in out.stderr, out.stderr
