@@ -31,7 +31,14 @@ from .audit import (
     write_head_file_quietly,
 )
 from .chain import Head
-from .recorder import ANY_VERSION, HeadMismatchError, NewEvent, StoreClosedError, StoredEvent
+from .recorder import (
+    ANY_VERSION,
+    HeadMismatchError,
+    NewEvent,
+    StorageError,
+    StoreClosedError,
+    StoredEvent,
+)
 from .schema import events, from_micros
 from .session import CoreWriteSession, WriteSessionFactory, head_query, to_head
 from .subscriptions import SubscriptionHub
@@ -116,7 +123,10 @@ class SQLRecorder:
         try:
             remembered = await asyncio.to_thread(read_head_file, path)
         except FileNotFoundError:
-            await asyncio.to_thread(write_head_file, path, current)
+            try:
+                await asyncio.to_thread(write_head_file, path, current)
+            except OSError as exc:
+                raise StorageError(f"cannot write the head file {path}: {exc}") from exc
             return
         except (OSError, ValueError) as exc:
             raise HeadMismatchError(str(path), f"unreadable: {exc}") from exc

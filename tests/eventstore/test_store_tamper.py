@@ -25,6 +25,7 @@ from eventstore import (
     NewEvent,
     Problem,
     SQLiteRecorder,
+    StorageError,
     StoredEvent,
     open_sqlite,
     read_head_file,
@@ -375,3 +376,8 @@ async def test_a_head_file_that_cannot_be_written_does_not_fail_appends(
         assert (await store.verify()).ok
     assert "could not write the event-log head" in caplog.text
     assert not folder.exists()
+
+
+async def test_a_head_file_in_a_missing_folder_is_refused_on_opening(tmp_path: Path) -> None:
+    with pytest.raises(StorageError, match="head file"):
+        await open_sqlite(tmp_path / "events.db", head_file=tmp_path / "absent" / "events.head")
