@@ -23,10 +23,13 @@ def scope_of(scope: str | None) -> str:
     return scope or PROCESS_SCOPE
 
 
-def lookup(s: OperationState, key: str, scope: str | None) -> any_pb2.Any:
-    values = s.run.blackboard.get(scope_of(scope), {})
+def lookup(
+    operation: str, board: dict[str, dict[str, any_pb2.Any]], key: str, scope: str | None
+) -> any_pb2.Any:
+    """The value at `key` in `scope` of an operation's blackboard `board` (by scope)."""
+    values = board.get(scope_of(scope), {})
     if key not in values:
-        raise BlackboardKeyNotFoundError(s.name, scope_of(scope), key)
+        raise BlackboardKeyNotFoundError(operation, scope_of(scope), key)
     return values[key]
 
 
@@ -68,7 +71,7 @@ def decide_update(key: str, scope: str, value: any_pb2.Any):  # type: ignore[no-
 
 def decide_delete(key: str, scope: str):  # type: ignore[no-untyped-def]
     def decide(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Message]:
-        lookup(s, key, scope)
+        lookup(s.name, s.run.blackboard, key, scope)
         return [ev.BlackboardValueDeleted(scope=scope_of(scope), key=key)]
 
     return decide

@@ -82,6 +82,7 @@ class Operation:
         self._view: run_metadata_pb2.RunMetadata | None = None
         self._view_state: OperationState | None = None
         self._view_version = -1
+        self._view_blackboard: dict[str, dict[str, any_pb2.Any]] = {}
         self._deciding = False
         # At rest (terminal) and not folded yet: start-up took this summary instead.
         self._at_rest: ev.OperationAtRest | None = None
@@ -125,9 +126,21 @@ class Operation:
         elif not self._deciding and self._view_version != self.state.version:
             self._view = run_metadata(self.state)
             self._view_state = copy.copy(self.state)
+            # The tree state is changed in place while a step is decided: keep the blackboard
+            # as committed (values are replaced, never changed, so copying the dicts suffices).
+            self._view_blackboard = {
+                scope: dict(values) for scope, values in self.state.run.blackboard.items()
+            }
             self._view_version = self.state.version
         assert self._view is not None
         return self._view
+
+    def committed_blackboard(self) -> dict[str, dict[str, any_pb2.Any]]:
+        """The blackboard of the committed state, by scope (what blackboard reads show)."""
+        if self._at_rest is not None:
+            raise AssertionError("load the operation first (Operation.loaded)")
+        self.metadata()
+        return self._view_blackboard
 
     def committed_state(self) -> OperationState:
         """The state `metadata()` renders: what `views.operation` may read (done, result,

@@ -32,7 +32,7 @@ class BlackboardServicer(pb_grpc.ExecutiveBlackboardServicer):
     ) -> pb.BlackboardValue:
         op = await self.app.loaded(request.operation_name)
         scope = blackboard.scope_of(request.scope)
-        value = blackboard.lookup(op.state, request.key, scope)
+        value = blackboard.lookup(op.name, op.committed_blackboard(), request.key, scope)
         return _value(op.name, scope, request.key, value)
 
     @translate_errors
@@ -41,7 +41,7 @@ class BlackboardServicer(pb_grpc.ExecutiveBlackboardServicer):
     ) -> pb.ListBlackboardValuesResponse:
         op = await self.app.loaded(request.operation_name)
         out = pb.ListBlackboardValuesResponse()
-        for scope, values in sorted(op.state.run.blackboard.items()):
+        for scope, values in sorted(op.committed_blackboard().items()):
             if request.HasField("scope") and scope != blackboard.scope_of(request.scope):
                 continue
             for key, value in sorted(values.items()):
@@ -62,7 +62,12 @@ class BlackboardServicer(pb_grpc.ExecutiveBlackboardServicer):
             actor_of(context),
             blackboard.decide_update(value.key, scope, value.value),
         )
-        return _value(op.name, scope, value.key, blackboard.lookup(op.state, value.key, scope))
+        return _value(
+            op.name,
+            scope,
+            value.key,
+            blackboard.lookup(op.name, op.committed_blackboard(), value.key, scope),
+        )
 
     @translate_errors
     async def DeleteBlackboardValue(
@@ -84,7 +89,7 @@ class BlackboardServicer(pb_grpc.ExecutiveBlackboardServicer):
         op = await self.app.loaded(request.operation_name)
         values = [
             ev.BlackboardValueSet(scope=scope, key=key, value=value)
-            for scope, scoped in sorted(op.state.run.blackboard.items())
+            for scope, scoped in sorted(op.committed_blackboard().items())
             for key, value in sorted(scoped.items())
         ]
         record = actor_of(context).record("CreateBlackboardSnapshot", request)
