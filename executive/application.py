@@ -23,7 +23,7 @@ from google.protobuf import timestamp_pb2
 from google.protobuf.message import Message
 
 from bt.load import TreeValidationError, load_tree
-from eventstore import ANY_VERSION, NO_STREAM, Recorder
+from eventstore import ANY_VERSION, NO_STREAM, Recorder, StoredEvent
 from executive import aggregate, codec
 from executive.aggregate import OperationState, fold, stream_name
 from executive.errors import (
@@ -50,6 +50,8 @@ OPERATION_PREFIX = "operation-"
 # exist, not every event ever written. Written after the delete commits; a stream missing here
 # (crash in between) is read and found deleted, which is only slower.
 CLOSED_STREAM = "executive-closed"
+SCAN_THRESHOLD = 64  # more streams to fold than this: one scan of the log instead of reads
+SCAN_PAGE = 5000
 
 
 def system_clock() -> timestamp_pb2.Timestamp:
@@ -120,6 +122,7 @@ class Executive:
         for event in map(codec.decode, await self.store.read_stream(AT_REST_STREAM)):
             if isinstance(event, ev.OperationAtRest):
                 at_rest[stream_name(event.name)] = event
+        to_fold: list[str] = []
         for stream, version in await self.store.list_streams():
             if not stream.startswith(OPERATION_PREFIX) or stream in closed:
                 continue
@@ -134,8 +137,9 @@ class Executive:
                     world=self.world,
                 )
                 self._operations[summary.name] = op
-                continue
-            records = await self.store.read_stream(stream)
+            else:
+                to_fold.append(stream)
+        for records in await self._read_streams(to_fold):
             state = fold([codec.decode(r) for r in records])
             state.version = len(records)
             if state.exists:
@@ -145,6 +149,23 @@ class Executive:
                 if interrupted and self.config.on_recovery == RecoveryPolicy.RESUME:
                     await self._resume_recovered(op)
         await self.snapshots.load()
+
+    async def _read_streams(self, streams: list[str]) -> list[list[StoredEvent]]:
+        """The records of each of `streams`: one read each when they are few, else one scan
+        of the whole log in large pages (a read per stream costs a round trip each)."""
+        if len(streams) <= SCAN_THRESHOLD:
+            return [await self.store.read_stream(stream) for stream in streams]
+        wanted: dict[str, list[StoredEvent]] = {stream: [] for stream in streams}
+        after = 0
+        while True:
+            page = await self.store.read_all(after_seq=after, limit=SCAN_PAGE)
+            for record in page:
+                bucket = wanted.get(record.stream)
+                if bucket is not None:
+                    bucket.append(record)
+            if len(page) < SCAN_PAGE:
+                return list(wanted.values())
+            after = page[-1].seq
 
     async def _resume_recovered(self, op: Operation) -> None:
         request = executive_service_pb2.ResumeOperationRequest(name=op.name)

@@ -102,7 +102,7 @@ async def start_executive(
         raise StorageError(f"cannot open the event log {config.db}: {exc}") from exc
     if config.verify_on_start:
         try:
-            report = await verify(store)
+            report = await verify(store, page_size=5000)  # fewer round trips at start-up
         except EventStoreError as exc:
             await store.close()
             raise StorageError(f"cannot read the event log {config.db}: {exc}") from exc

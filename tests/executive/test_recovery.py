@@ -156,8 +156,12 @@ def test_a_skill_that_is_not_repeatable_fails_instead_of_running_twice(cell: Cel
     assert len(failed) == 1
 
 
-@pytest.mark.parametrize("restarts", [1, 2])
-def test_many_interrupted_operations_recover_at_once(tmp_path: Path, restarts: int) -> None:
+@pytest.mark.parametrize(("restarts", "scan"), [(1, False), (2, False), (1, True)])
+def test_many_interrupted_operations_recover_at_once(
+    tmp_path: Path, restarts: int, scan: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    if scan:  # start-up reads the streams in one scan of the log instead of one by one
+        monkeypatch.setattr("executive.application.SCAN_THRESHOLD", 0)
     cell = Cell(tmp_path / "x.db", max_operations=12)
     try:
         names = []
