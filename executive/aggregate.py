@@ -111,12 +111,11 @@ def _state_changed(s: OperationState, e: ev.OperationStateChanged) -> None:
         _add_running_time(s, e.at)
     s.state = e.to_state
     s.history.append(e.to_state)
-    if e.to_state in (S.SUSPENDING, S.SUSPENDED):
-        # SUSPENDED directly is recovery after a restart; its reason names what was running.
-        if s.suspension is None:
-            s.suspension = _suspension(e.reason)
-    elif e.to_state not in (S.SUSPENDING, S.SUSPENDED):
+    if e.to_state not in (S.SUSPENDING, S.SUSPENDED):
         s.suspension = None
+    elif s.suspension is None:
+        # SUSPENDED directly is recovery after a restart; its reason names what was running.
+        s.suspension = _suspension(e.reason)
     if e.to_state == S.RUNNING:
         s.running_since = _copy(e.at)
         if s.start_time is None:
@@ -287,7 +286,7 @@ def decide_start(
     s: OperationState, req: executive_service_pb2.StartOperationRequest, at: timestamp_pb2.Timestamp
 ) -> list[Message]:
     require(s, "StartOperation")
-    _check_start_options(s, req)
+    targets = _check_start_options(s, req)
     started = ev.OperationStarted(
         execution_mode=req.execution_mode or ExecutionMode.EXECUTION_MODE_NORMAL,
         simulation_mode=req.simulation_mode or SimulationMode.SIMULATION_MODE_REALITY,
@@ -303,7 +302,6 @@ def decide_start(
     if not req.recovery_nodes:
         return [started, transition(s, S.PREPARING, at)]
     assert s.index is not None
-    targets = [_recovery_node(s, ref) for ref in req.recovery_nodes]
     try:
         skipped = fast_forward_events(s.index, s.run, s.root, targets, at)
     except FastForwardError as exc:
@@ -328,7 +326,8 @@ def _recovery_node(s: OperationState, ref: BehaviorTree.NodeIdentifier) -> tuple
 
 def _check_start_options(
     s: OperationState, req: executive_service_pb2.StartOperationRequest
-) -> None:
+) -> list[tuple[str, int]]:
+    """Refuse options that are wrong for this operation; the recovery nodes, as keys."""
     if req.HasField("start_tree_id") != req.HasField("start_node_id"):
         raise InvalidRequestError("start_tree_id and start_node_id must be given together")
     if req.HasField("start_tree_id"):
@@ -346,8 +345,7 @@ def _check_start_options(
             "recovery_nodes cannot be combined with start_tree_id/start_node_id or an "
             "execution_mode"
         )
-    for ref in req.recovery_nodes:
-        _recovery_node(s, ref)
+    targets = [_recovery_node(s, ref) for ref in req.recovery_nodes]
     if req.HasField("parameters"):
         raise InvalidRequestError(
             "parameters: parameterised trees are not supported; the tree takes no parameters"
@@ -355,6 +353,7 @@ def _check_start_options(
     if req.resources:
         slots = ", ".join(sorted(req.resources))
         raise InvalidRequestError(f"resources: the tree declares no resource slots ({slots})")
+    return targets
 
 
 def decide_suspend(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Message]:

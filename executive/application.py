@@ -141,7 +141,6 @@ class Executive:
                 to_fold.append(stream)
         for records in await self._read_streams(to_fold):
             state = fold([codec.decode(r) for r in records])
-            state.version = len(records)
             if state.exists:
                 op = self._operation(state)
                 self._operations[state.name] = op
@@ -267,23 +266,17 @@ class Executive:
     async def start_operation(
         self, name: str, request: executive_service_pb2.StartOperationRequest, actor: Actor
     ) -> Operation:
-        if request.scene_id and (self.world is None or not self.world.has_scene(request.scene_id)):
+        def decide(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Message]:
+            events = aggregate.decide_start(s, request, now)  # state and options first
+            self._check_scene(request.scene_id)
+            return events
+
+        return await self.command(name, "StartOperation", request, actor, decide)
+
+    def _check_scene(self, scene_id: str) -> None:
+        if scene_id and (self.world is None or not self.world.has_scene(scene_id)):
             known = ", ".join(self.world.scene_names()) if self.world else "none: no simulation"
-            error = InvalidRequestError(f"scene_id: no scene {request.scene_id!r} (known: {known})")
-            op = self._operations.get(name)
-            record = actor.record("StartOperation", request)
-            if op is None:
-                await self.record_rejection(record, error)
-            else:
-                await op.record_rejection(record, error)
-            raise error
-        return await self.command(
-            name,
-            "StartOperation",
-            request,
-            actor,
-            lambda s, now: aggregate.decide_start(s, request, now),
-        )
+            raise InvalidRequestError(f"scene_id: no scene {scene_id!r} (known: {known})")
 
     async def create_from(
         self,

@@ -37,6 +37,7 @@ from executive.aggregate import (
 )
 from executive.controls import abandon_status
 from executive.errors import ExecutiveError
+from executive.history import operation_events
 from executive.lifecycle import TERMINAL
 from executive.recovery import RecoveryPolicy, recovery_events
 from executive.views import run_metadata
@@ -105,9 +106,8 @@ class Operation:
     async def loaded(self) -> Operation:
         """This operation with its whole state folded (for commands and blackboard reads)."""
         if self._at_rest is not None:
-            records = await self._store.read_stream(stream_name(self.name))
-            state = fold([codec.decode(r) for r in records])
-            state.version = len(records)
+            events = await operation_events(self._store, self.name)
+            state = fold(events)
             self.state, self._at_rest, self._view_version = state, None, -1
         return self
 
@@ -191,13 +191,6 @@ class Operation:
             self._dispatch(events)
             await self._advance_locked()
 
-    async def record_rejection(self, record: ev.CommandRecorded, error: ExecutiveError) -> None:
-        """Log a command refused before it reached a decider (e.g. an unknown scene)."""
-        record.accepted = False
-        record.code = error.grpc_code
-        record.reason = error.message
-        await self.record_only(record)
-
     async def record_only(self, record: ev.CommandRecorded) -> None:
         async with self._lock:
             record.at.CopyFrom(self._clock())
@@ -209,7 +202,8 @@ class Operation:
         was interrupted."""
 
         def repeatable(skill_id: str) -> bool:
-            return skill_id not in self._skills or self._skills.get(skill_id).safely_repeatable
+            skill = self._skills.find(skill_id)
+            return skill is None or skill.safely_repeatable
 
         async with self._lock:
             events = recovery_events(self.state, self._clock(), policy, repeatable)
@@ -369,8 +363,7 @@ class Operation:
             log.exception("could not record %s at rest; start-up will fold it", s.name)
 
     async def _rebuild(self) -> None:
-        records = await self._store.read_stream(stream_name(self.name))
-        self.state = fold([codec.decode(r) for r in records])
+        self.state = fold(await operation_events(self._store, self.name))
 
     # -- skills --------------------------------------------------------------------------------
 
@@ -398,12 +391,15 @@ class Operation:
         """Whether this run drives the simulated world (a task of it calls such a skill)."""
         if self._world is None or self.state.index is None:
             return False
-        for info in self.state.index.nodes.values():
-            if info.kind == "task":
-                skill_id = info.node.task.call_behavior.skill_id
-                if skill_id in self._skills and self._skills.get(skill_id).uses_world:
-                    return True
-        return False
+        return any(
+            self._drives_world(info.node.task.call_behavior.skill_id)
+            for info in self.state.index.nodes.values()
+            if info.kind == "task"
+        )
+
+    def _drives_world(self, skill_id: str) -> bool:
+        skill = self._skills.find(skill_id)
+        return self._world is not None and skill is not None and skill.uses_world
 
     async def _prepare_world(self) -> None:
         """PREPARING: load the run's scene (or carry the world over) and checkpoint it; a world
@@ -450,8 +446,8 @@ class Operation:
 
     def start_call(self, call: SkillCall) -> None:
         context = SkillContext(call_id=call.call_id, skill_id=call.skill_id)
-        skill = self._skills.get(call.skill_id) if call.skill_id in self._skills else None
-        if skill is not None and skill.uses_world and self._world is not None:
+        if self._drives_world(call.skill_id):
+            assert self._world is not None
             context.world = self._world.current()
         if call.cancel_requested:
             context.cancel_requested.set()

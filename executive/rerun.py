@@ -21,6 +21,7 @@ from google.protobuf.message import Message
 
 from executive.client import ExecutiveClient, state_of
 from executive.errors import PreconditionError
+from executive.history import operation_events
 from executive.lifecycle import TERMINAL
 from executive.runtime import EmbeddedExecutive
 
@@ -168,15 +169,16 @@ def _drive(
         state = state_of(client.get(name))
         if state in TERMINAL:
             return
-        events = _events_of(embedded, name)
-        finished = sum(isinstance(e, ev.SkillCallFinished) for e in events)
-        while timed and timed[0][0] <= finished:
-            _, command = timed.pop(0)
-            if command == "SuspendOperation":
-                client.suspend(name)
-            else:
-                client.cancel(name)
-        if state_of(client.get(name)) == SUSPENDED:
+        if timed:
+            finished = embedded.call(lambda: _finished_calls(embedded, name))
+            while timed and timed[0][0] <= finished:
+                _, command = timed.pop(0)
+                if command == "SuspendOperation":
+                    client.suspend(name)
+                else:
+                    client.cancel(name)
+            state = state_of(client.get(name))
+        if state == SUSPENDED:
             if not resumes:
                 return  # the recorded run stayed suspended here
             client.resume(name, resumes.pop(0))
@@ -184,12 +186,11 @@ def _drive(
     raise TimeoutError(f"re-run {name} did not finish in {timeout} s")
 
 
+def _finished_calls(embedded: EmbeddedExecutive, name: str) -> int:
+    """Skill calls of the re-run that have returned, from its committed state (on its loop)."""
+    calls = embedded.app.get(name).committed_state().run.calls.values()
+    return sum(not call.in_flight for call in calls)
+
+
 def _events_of(embedded: EmbeddedExecutive, name: str) -> list[Message]:
-    from executive import codec
-    from executive.aggregate import stream_name
-
-    async def read() -> list[Message]:
-        records = await embedded.app.store.read_stream(stream_name(name))
-        return [codec.decode(r) for r in records]
-
-    return embedded.submit(read())
+    return embedded.submit(operation_events(embedded.app.store, name))

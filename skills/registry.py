@@ -39,6 +39,10 @@ class SkillRegistry:
         except KeyError:
             raise UnknownSkillError(skill_id) from None
 
+    def find(self, skill_id: str) -> Skill | None:
+        """The skill, or None if no skill has that id."""
+        return self._skills.get(skill_id)
+
     def __contains__(self, skill_id: object) -> bool:
         return skill_id in self._skills
 

@@ -3,13 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import asyncio
 from pathlib import Path
 
-from eventstore import open_sqlite
-from executive import codec
-from executive.aggregate import stream_name
 from executive.cli._common import DEFAULT_DB, console
+from executive.history import read_operation_events
 from executive.runtime import EmbeddedExecutive, ServeConfig
 
 
@@ -21,17 +18,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=cmd_rerun)
 
 
-async def _events(db: str, operation: str) -> list:
-    async with await open_sqlite(db) as store:
-        return [codec.decode(r) for r in await store.read_stream(stream_name(operation))]
-
-
 def cmd_rerun(args: argparse.Namespace) -> int:
     from executive.rerun import rerun
 
     if not Path(args.db).exists():
         raise SystemExit(f"no event log at {args.db}")
-    events = asyncio.run(_events(args.db, args.operation))
+    events = read_operation_events(args.db, args.operation)
     if not events:
         raise SystemExit(f"no run {args.operation!r} in {args.db}")
     # Room for the re-run beside whatever exists in the log.

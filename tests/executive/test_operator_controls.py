@@ -4,7 +4,6 @@ run suspended by a control is still there, in the same place and mode, after a r
 
 from __future__ import annotations
 
-import asyncio
 import time
 
 import grpc
@@ -18,10 +17,9 @@ from executive_pb.intrinsic.executive import executive_service_pb2 as pb
 from google.protobuf.message import Message
 
 from bt.model import TreeIndex
-from eventstore import open_sqlite
-from executive import codec, lifecycle
-from executive.aggregate import stream_name
+from executive import lifecycle
 from executive.client import metadata_of, state_of
+from executive.history import read_operation_events
 from tests.conftest import Cell, fail, task, tree, wait
 from tests.trees import (
     TIMEOUT,
@@ -55,11 +53,7 @@ NORMAL = executive_execution_mode_pb2.EXECUTION_MODE_NORMAL
 
 
 def stream_events(cell: Cell, name: str) -> list[Message]:
-    async def read() -> list[Message]:
-        async with await open_sqlite(cell.db) as store:
-            return [codec.decode(r) for r in await store.read_stream(stream_name(name))]
-
-    return asyncio.run(read())
+    return read_operation_events(cell.db, name)
 
 
 def assert_legal_walk(cell: Cell, name: str) -> list[int]:

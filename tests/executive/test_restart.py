@@ -11,17 +11,14 @@ from eventstore import open_sqlite
 from executive import codec
 from executive.aggregate import stream_name
 from executive.client import metadata_of, state_of
+from executive.history import read_operation_events
 from tests.conftest import Cell, tree, wait
 
 S = run_metadata_pb2.RunMetadata.State
 
 
 def events_of(cell: Cell, name: str) -> list[object]:
-    async def read() -> list[object]:
-        async with await open_sqlite(cell.db) as store:
-            return [codec.decode(r) for r in await store.read_stream(stream_name(name))]
-
-    return asyncio.run(read())
+    return read_operation_events(cell.db, name)
 
 
 def _running(op) -> bool:

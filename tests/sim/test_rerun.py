@@ -3,7 +3,6 @@ again at the same points, the re-run is linked to its original, and a difference
 
 from __future__ import annotations
 
-import asyncio
 import subprocess
 import sys
 from pathlib import Path
@@ -14,10 +13,8 @@ from executive_pb.intrinsic.executive import executive_execution_mode_pb2
 from executive_pb.intrinsic.executive import executive_service_pb2 as pb
 from google.protobuf import text_format
 
-from eventstore import open_sqlite
-from executive import codec
-from executive.aggregate import stream_name
 from executive.client import ExecutiveClient, metadata_of
+from executive.history import read_operation_events
 from executive.rerun import RERUN_OF, comparable, rerun
 from executive.runtime import EmbeddedExecutive, ServeConfig
 from sim.station import Mode
@@ -28,11 +25,7 @@ EXAMPLES = ROOT / "examples"
 
 
 def events_of(db: Path, name: str) -> list:
-    async def read() -> list:
-        async with await open_sqlite(db) as store:
-            return [codec.decode(r) for r in await store.read_stream(stream_name(name))]
-
-    return asyncio.run(read())
+    return read_operation_events(db, name)
 
 
 def record(db: Path, example: str, scene: str, mode: Mode, **options: object) -> str:
