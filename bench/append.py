@@ -5,7 +5,7 @@ scenario has ``A`` concurrent appenders, each appending to its own stream with t
 correct expected version, ``--per-append`` events of ``--size`` bytes per call, ``N``
 events in total. Both contenders get a fresh temporary file with WAL and
 ``synchronous=FULL``, the same table (columns, primary key, unique index) and the same
-asyncio appenders:
+asyncio appenders, and take turns in ``--rounds`` short blocks (see :func:`run`):
 
 * ``eventstore``: :func:`eventstore.open_sqlite` (SQLAlchemy async Core, aiosqlite),
   which also hash-chains every event (one SHA-256 each).
@@ -51,35 +51,34 @@ class Scenario:
     size: int
 
 
-async def _drive(scenario: Scenario, append: AppendFn) -> float:
-    """Run the appenders against ``append``; return events per second."""
-    calls = max(1, scenario.events // (scenario.appenders * scenario.per_append))
-    payload = [
-        NewEvent("bench.Event", bytes([i % 251]) * scenario.size)
-        for i in range(scenario.per_append)
-    ]
+class Appenders:
+    """``scenario.appenders`` tasks, each appending to its own stream with the right
+    expected version, block after block."""
 
-    async def appender(index: int) -> None:
-        version = 0
-        for _ in range(calls):
-            await append(f"stream-{index}", payload, version)
-            version += scenario.per_append
+    def __init__(self, scenario: Scenario, append: AppendFn) -> None:
+        self._scenario = scenario
+        self._append = append
+        self._versions = [0] * scenario.appenders
+        self._payload = [
+            NewEvent("bench.Event", bytes([i % 251]) * scenario.size)
+            for i in range(scenario.per_append)
+        ]
 
-    start = time.perf_counter()
-    await asyncio.gather(*(appender(i) for i in range(scenario.appenders)))
-    elapsed = time.perf_counter() - start
-    return scenario.appenders * calls * scenario.per_append / elapsed
+    async def block(self, calls: int) -> tuple[int, float]:
+        """``calls`` appends by every appender; return (events, seconds)."""
+        per_append = self._scenario.per_append
 
+        async def appender(index: int) -> None:
+            stream, version = f"stream-{index}", self._versions[index]
+            for _ in range(calls):
+                await self._append(stream, self._payload, version)
+                version += per_append
+            self._versions[index] = version
 
-async def bench_eventstore(scenario: Scenario, directory: Path) -> tuple[float, float]:
-    """Events/s and mean events per commit of the event store."""
-    store = await open_sqlite(directory / "eventstore.db")
-    try:
-        rate = await _drive(scenario, store.append)
-        stats = store.stats
-        return rate, stats.events / max(1, stats.batches)
-    finally:
-        await store.close()
+        start = time.perf_counter()
+        await asyncio.gather(*(appender(i) for i in range(self._scenario.appenders)))
+        elapsed = time.perf_counter() - start
+        return self._scenario.appenders * calls * per_append, elapsed
 
 
 class RawWriter:
@@ -171,56 +170,75 @@ def _resolve(results: list) -> None:
                 future.set_result(value)
 
 
-async def bench_raw(
-    scenario: Scenario, directory: Path, *, hash_column: bool = True
-) -> tuple[float, float]:
-    """Events/s and mean events per commit of the raw sqlite3 writer."""
-    writer = RawWriter(directory / "raw.db", hash_column=hash_column)
+@dataclass(frozen=True, slots=True)
+class Figures:
+    ours: float  # events/s
+    raw: float
+    ratio: float  # median of the blocks' ours/raw
+    batch_ours: float  # mean events per commit
+    batch_raw: float
+
+
+async def compare(
+    scenario: Scenario, rounds: int, directory: Path, *, hash_column: bool = True
+) -> Figures:
+    """Both writers open side by side, taking turns block by block (alternating which
+    goes first), so that both see the same drift of the disk's latency."""
+    store = await open_sqlite(directory / "eventstore.db")
+    raw = RawWriter(directory / "raw.db", hash_column=hash_column)
     try:
-        rate = await _drive(scenario, writer.append)
-        return rate, writer.events / max(1, writer.batches)
+        contenders = {
+            "ours": Appenders(scenario, store.append),
+            "raw": Appenders(scenario, raw.append),
+        }
+        calls = max(1, scenario.events // (scenario.appenders * scenario.per_append * rounds))
+        totals = {name: [0, 0.0] for name in contenders}
+        ratios = []
+        for round_ in range(rounds):
+            rates = {}
+            for name in ("raw", "ours") if round_ % 2 == 0 else ("ours", "raw"):
+                events, seconds = await contenders[name].block(calls)
+                totals[name][0] += events
+                totals[name][1] += seconds
+                rates[name] = events / seconds
+            ratios.append(rates["ours"] / rates["raw"])
+        stats = store.stats
+        return Figures(
+            ours=totals["ours"][0] / totals["ours"][1],
+            raw=totals["raw"][0] / totals["raw"][1],
+            ratio=statistics.median(ratios),
+            batch_ours=stats.events / max(1, stats.batches),
+            batch_raw=raw.events / max(1, raw.batches),
+        )
     finally:
-        writer.close()
+        raw.close()
+        await store.close()
 
 
 async def run(scenarios: list[Scenario], rounds: int, *, hash_column: bool = True) -> Table:
-    """Run every scenario ``rounds`` times with both writers into a table.
+    """Compare both writers on every scenario into a table.
 
-    The figures are medians over the rounds (for ours/raw, of each round's ratio).
-    fsync latency on a shared machine drifts by tens of percent within seconds: short
-    runs, alternating which writer goes first, expose both to the same drift, and each
-    run gets a fresh directory so that neither pays for the other's files being
-    written back or deleted.
+    fsync latency on a shared machine drifts by tens of percent within seconds: whole
+    runs one after the other compare one writer's good second with the other's bad one.
+    So both run at once, on their own files in one directory, in short blocks taken in
+    turns; the ratio is the median of the blocks' ratios.
     """
-    title = f"append throughput (events/s, higher is better; median of {rounds})"
+    title = f"append throughput (events/s, higher is better; {rounds} blocks each, in turns)"
     if not hash_column:
         title += "; raw rows without the hash column"
     table = Table(title=title)
     for column in ("appenders", "events", "eventstore", "raw sqlite3", "ours/raw", "ev/commit"):
         table.add_column(column, justify="right")
     for scenario in scenarios:
-        rates: dict[str, list[float]] = {"ours": [], "raw": []}
-        batch: dict[str, float] = {}
-        for round_ in range(rounds):
-            for contender in ("raw", "ours") if round_ % 2 == 0 else ("ours", "raw"):
-                with tempfile.TemporaryDirectory(prefix="bench-append-") as name:
-                    if contender == "raw":
-                        measured = await bench_raw(scenario, Path(name), hash_column=hash_column)
-                    else:
-                        measured = await bench_eventstore(scenario, Path(name))
-                rates[contender].append(measured[0])
-                batch[contender] = measured[1]
-        ours, raw = statistics.median(rates["ours"]), statistics.median(rates["raw"])
-        # Each round's two runs are adjacent in time: the median of their ratios is
-        # steadier than the ratio of the medians when the disk's latency drifts.
-        ratio = statistics.median(o / r for o, r in zip(rates["ours"], rates["raw"], strict=True))
+        with tempfile.TemporaryDirectory(prefix="bench-append-") as name:
+            figures = await compare(scenario, rounds, Path(name), hash_column=hash_column)
         table.add_row(
             str(scenario.appenders),
             str(scenario.events),
-            f"{ours:,.0f}",
-            f"{raw:,.0f}",
-            f"{ratio:.2f}",
-            f"{batch['ours']:.0f} / {batch['raw']:.0f}",
+            f"{figures.ours:,.0f}",
+            f"{figures.raw:,.0f}",
+            f"{figures.ratio:.2f}",
+            f"{figures.batch_ours:.0f} / {figures.batch_raw:.0f}",
         )
     return table
 
@@ -232,7 +250,7 @@ def main() -> None:
     parser.add_argument("--appenders", type=int, nargs="+", default=[1, 50])
     parser.add_argument("--per-append", type=int, default=5, help="events per append")
     parser.add_argument("--size", type=int, default=200, help="payload bytes")
-    parser.add_argument("--rounds", type=int, default=7, help="runs per scenario (median)")
+    parser.add_argument("--rounds", type=int, default=25, help="blocks per writer and scenario")
     parser.add_argument(
         "--raw-without-hash",
         action="store_true",

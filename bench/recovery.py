@@ -11,7 +11,8 @@
    event store in large batches.
 3. Start-up: the executive's open + rebuild (`open_sqlite`, `Executive.start`, which also
    recovers the mid-run ones) on a fresh copy of that log, next to a raw sqlite3 scan of the
-   same events table with a protobuf decode of every event, in the same run (goal: at most 2x).
+   same events table with a protobuf decode of every event, in the same run (goal: at most 2x);
+   then what the first listing of every operation costs on top (`viewable_all`).
 4. Kill → RUNNING: `executive serve` on the log, a suspended operation resumed, SIGKILL, the
    server started again, ResumeOperation, polled until the operation is RUNNING; the same on a
    log of only the live operations as the baseline.
@@ -276,8 +277,11 @@ def raw_scan(db: Path, *, decode: bool) -> tuple[float, int]:
     return time.perf_counter() - began, n
 
 
-async def executive_start(db: Path, max_operations: int) -> tuple[float, float, int]:
-    """(open seconds, rebuild seconds, operations rebuilt) of the executive on `db`."""
+async def executive_start(db: Path, max_operations: int) -> tuple[float, float, float, int]:
+    """(open seconds, rebuild seconds, first full listing seconds, operations rebuilt) of the
+    executive on `db`. The listing is what the first ListOperations after start-up costs on
+    top: every operation ready to show (finished ones without an at-rest summary are folded
+    then, and their summaries recorded)."""
     began = time.perf_counter()
     store = await open_sqlite(db)
     opened = time.perf_counter()
@@ -288,10 +292,14 @@ async def executive_start(db: Path, max_operations: int) -> tuple[float, float, 
         await app.start()
         rebuilt = time.perf_counter()
         count = len(app.list())
+        listed = time.perf_counter()
+        shown = [op.metadata() for op in await app.viewable_all()]
+        listed = time.perf_counter() - listed
+        assert len(shown) == count
         await app.close()
     finally:
         await store.close()
-    return opened - began, rebuilt - opened, count
+    return opened - began, rebuilt - opened, listed, count
 
 
 # --- kill -> RUNNING ------------------------------------------------------------------------
@@ -445,11 +453,12 @@ def run(console: Console, directory: Path, args: argparse.Namespace) -> None:
         "rebuild",
         "open+rebuild",
         "executive / raw",
+        "then first list",
         "verify chain",
     ):
         table.add_column(column, justify="right")
     for label, source in (("no summaries", db), ("with at-rest summaries", summarized)):
-        scans, decodes, opens, rebuilds, verifies = [], [], [], [], []
+        scans, decodes, opens, rebuilds, lists, verifies = [], [], [], [], [], []
         with console.status(f"start-up, {label}"):
             for _ in range(args.rounds):
                 copy = directory / "copy.db"
@@ -458,13 +467,14 @@ def run(console: Console, directory: Path, args: argparse.Namespace) -> None:
                         shutil.copyfile(f"{source}{suffix}", f"{copy}{suffix}")
                 scan, n = raw_scan(copy, decode=False)
                 decode, _ = raw_scan(copy, decode=True)
-                opened, rebuilt, count = asyncio.run(executive_start(copy, max_operations))
+                verifies.append(asyncio.run(verify_seconds(copy)))  # before it gains summaries
+                opened, rebuilt, listed, count = asyncio.run(executive_start(copy, max_operations))
                 assert count == args.operations + args.live, (n, count)
-                verifies.append(asyncio.run(verify_seconds(copy)))
                 scans.append(scan)
                 decodes.append(decode)
                 opens.append(opened)
                 rebuilds.append(rebuilt)
+                lists.append(listed)
                 for path in directory.glob("copy.db*"):
                     path.unlink()
         total = med(opens) + med(rebuilds)
@@ -476,11 +486,14 @@ def run(console: Console, directory: Path, args: argparse.Namespace) -> None:
             f"{med(rebuilds):.2f}",
             f"{total:.2f}",
             f"{total / med(decodes):.2f}x",
+            f"{med(lists):.2f}",
             f"{med(verifies):.2f}",
         )
     console.print(table)
     console.print(
         "goal: <= 2x the raw scan + decode without summaries, far below with them; "
+        "`then first list`: the first ListOperations after start-up (without summaries it "
+        "folds the finished operations and records their summaries); "
         "`executive serve` also verifies the chain at start-up (--no-verify skips)"
     )
 

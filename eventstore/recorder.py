@@ -11,10 +11,10 @@ contract tests in ``tests/eventstore`` run against every backend.
 
 from __future__ import annotations
 
-from collections.abc import AsyncIterator, Sequence
+from collections.abc import AsyncIterator, Collection, Sequence
 from dataclasses import dataclass
 from datetime import datetime
-from typing import Final, NamedTuple, Protocol, runtime_checkable
+from typing import Final, NamedTuple, Protocol, TypeAlias, runtime_checkable
 
 __all__ = [
     "ANY_VERSION",
@@ -24,6 +24,7 @@ __all__ = [
     "HeadMismatchError",
     "NewEvent",
     "Recorder",
+    "ScannedEvent",
     "SchemaTooNewError",
     "StorageError",
     "StoreClosedError",
@@ -74,6 +75,10 @@ class StoredEvent(NamedTuple):
     data: bytes
     recorded_at: datetime
     hash: bytes
+
+
+ScannedEvent: TypeAlias = tuple[int, str, int, str, bytes]
+"""An event as :meth:`Recorder.scan` yields it: ``(seq, stream, version, type, data)``."""
 
 
 class EventStoreError(Exception):
@@ -190,6 +195,23 @@ class Recorder(Protocol):
 
     async def read_all(self, *, after_seq: int = 0, limit: int | None = None) -> list[StoredEvent]:
         """Return events with ``seq > after_seq`` in seq order, at most ``limit`` of them."""
+        ...
+
+    def scan(
+        self,
+        *,
+        after_seq: int = 0,
+        types: Collection[str] | None = None,
+        page_size: int = 10_000,
+    ) -> AsyncIterator[list[ScannedEvent]]:
+        """Iterate over the events with ``seq > after_seq`` (and a type in ``types``, if
+        given) in seq order, in pages of at most ``page_size``, as plain tuples.
+
+        For reading much of the log at once: each page is one read, and its events are
+        :data:`ScannedEvent` tuples, without ``recorded_at`` or ``hash``. No page is empty;
+        the iteration ends at the end of the log as the last page found it (events
+        committed during a scan may be in it: the log only grows at its end).
+        """
         ...
 
     def subscribe(self, *, after_seq: int = 0) -> AsyncIterator[StoredEvent]:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import asyncio
 from collections.abc import Awaitable, Callable, Sequence
-from typing import Any, Protocol
+from typing import Any, Protocol, runtime_checkable
 
 from sqlalchemy import Select, bindparam, func, insert, select
 from sqlalchemy.engine import Dialect
@@ -29,6 +29,7 @@ __all__ = [
     "ROW_KEYS",
     "AfterCommit",
     "CoreWriteSession",
+    "DriverThreadSession",
     "Row",
     "StreamHead",
     "WriteSession",
@@ -75,8 +76,39 @@ class WriteSession(Protocol):
         ...
 
 
-WriteSessionFactory = Callable[[AsyncConnection], Awaitable[WriteSession]]
-"""Makes the :class:`WriteSession` of the writer's connection."""
+@runtime_checkable
+class DriverThreadSession(Protocol):
+    """A session whose driver runs its connection on a thread of its own, which can then
+    run the writer's whole batch (plan, insert, commit) and answer the appenders from
+    there: one hop per batch, as a writer thread of its own would take.
+
+    ``load_now`` and ``commit_now`` are :class:`WriteSession`'s ``load`` and ``commit``,
+    to be called only on that thread, from a job passed to ``submit``.
+    """
+
+    def submit(self, job: Callable[[], None]) -> None:
+        """Run ``job`` on the connection's thread after the driver's queued calls.
+
+        Nothing is answered: ``job`` must not raise.
+        """
+        ...
+
+    def load_now(self, streams: Sequence[str]) -> tuple[Head, dict[str, StreamHead]]:
+        """:meth:`WriteSession.load`, on the connection's thread."""
+        ...
+
+    def commit_now(self, rows: list[Row]) -> None:
+        """Insert ``rows`` and commit, all or nothing, on the connection's thread.
+
+        Raises:
+            sqlalchemy.exc.SQLAlchemyError: Nothing of the rows is in the database.
+        """
+        ...
+
+
+WriteSessionFactory = Callable[[AsyncConnection], Awaitable[WriteSession | DriverThreadSession]]
+"""Makes the session of the writer's connection (a :class:`DriverThreadSession` where the
+driver allows it)."""
 
 
 def compile_insert(dialect: Dialect) -> tuple[str, bool]:

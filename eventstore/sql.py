@@ -13,14 +13,14 @@ statement, so readers never wait for the writer (WAL on SQLite, MVCC on PostgreS
 from __future__ import annotations
 
 import asyncio
-from collections.abc import AsyncIterator, Sequence
+from collections.abc import AsyncIterator, Awaitable, Callable, Collection, Sequence
 from functools import partial
 from pathlib import Path
 from types import TracebackType
 from typing import Any, Self
 
 from sqlalchemy import Select, func, select
-from sqlalchemy.ext.asyncio import AsyncEngine
+from sqlalchemy.ext.asyncio import AsyncConnection, AsyncEngine
 
 from ._sql import translate_errors
 from .audit import (
@@ -35,6 +35,7 @@ from .recorder import (
     ANY_VERSION,
     HeadMismatchError,
     NewEvent,
+    ScannedEvent,
     StorageError,
     StoreClosedError,
     StoredEvent,
@@ -205,6 +206,37 @@ class SQLRecorder:
             query = query.limit(limit)
         return await self._read_events(query)
 
+    async def scan(
+        self,
+        *,
+        after_seq: int = 0,
+        types: Collection[str] | None = None,
+        page_size: int = 10_000,
+    ) -> AsyncIterator[list[ScannedEvent]]:
+        """Yield the events after ``after_seq`` in pages of plain tuples; see
+        :meth:`Recorder.scan`.
+
+        Raises:
+            StoreClosedError: The store is closed (also between pages).
+            StorageError: The database failed a read.
+        """
+        if page_size < 1:
+            raise ValueError("page_size must be >= 1")
+        wanted = None if types is None else sorted(set(types))
+        if wanted == []:
+            return
+        columns = (events.c.seq, events.c.stream, events.c.version, events.c.type, events.c.data)
+        while True:
+            query = select(*columns).where(events.c.seq > after_seq)
+            if wanted is not None:
+                query = query.where(events.c.type.in_(wanted))
+            page = await self._read(query.order_by(events.c.seq).limit(page_size), self._fetch_page)
+            if page:
+                yield page
+            if len(page) < page_size:
+                return
+            after_seq = page[-1][0]
+
     async def subscribe(self, *, after_seq: int = 0) -> AsyncIterator[StoredEvent]:
         """Yield every committed event after ``after_seq``; see :meth:`Recorder.subscribe`.
 
@@ -267,7 +299,17 @@ class SQLRecorder:
     ) -> None:
         await self.close()
 
-    async def _read(self, query: Select[Any]) -> list[Any]:
+    async def _fetch_page(
+        self, connection: AsyncConnection, query: Select[Any]
+    ) -> list[ScannedEvent]:
+        """The rows of a :meth:`scan` page as tuples; backends may fetch them faster."""
+        return [tuple(row) for row in await connection.execute(query)]  # type: ignore[misc]
+
+    async def _read(
+        self,
+        query: Select[Any],
+        fetch: Callable[[AsyncConnection, Select[Any]], Awaitable[list[Any]]] | None = None,
+    ) -> list[Any]:
         if self._closed:
             raise StoreClosedError("the event store is closed")
         self._reads_in_flight += 1
@@ -275,6 +317,8 @@ class SQLRecorder:
         try:
             with translate_errors("read"):
                 async with self._read_engine.connect() as connection:
+                    if fetch is not None:
+                        return await fetch(connection, query)
                     return [tuple(row) for row in await connection.execute(query)]
         finally:
             self._reads_in_flight -= 1

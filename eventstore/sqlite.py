@@ -15,12 +15,14 @@ The writer keeps the driver's implicit BEGIN before the batch's INSERT; its
 transactions hold nothing but that INSERT (the writer trusts its caches, being the
 only writer). Readers run in autocommit, one statement each.
 
-The writer's batch goes straight to the aiosqlite connection underneath SQLAlchemy:
-INSERT and COMMIT run as one function on the connection's thread, one round trip per
-batch, where SQLAlchemy's cursor adapter would take four (create, execute, close,
-commit). At group-commit rates these hops, not SQLite, limit throughput. The SQL is
-still compiled by SQLAlchemy Core, and driver errors are wrapped in SQLAlchemy's
-exception types, so the store translates them as usual.
+The writer's batches run on the aiosqlite connection's own thread, straight on the
+sqlite3 connection underneath SQLAlchemy (:class:`_DriverThreadSession`): the writer
+plans, inserts and commits there and answers the appenders with one callback per batch,
+where going through SQLAlchemy's cursor adapter would cost four round trips (create,
+execute, close, commit) and an awaiting task several turns of the loop. At group-commit
+rates these hops, not SQLite, limit throughput. The SQL is still compiled by SQLAlchemy
+Core, and driver errors are wrapped in SQLAlchemy's exception types, so the store
+translates them as usual.
 """
 
 from __future__ import annotations
@@ -28,12 +30,13 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import sqlite3
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, TypeVar
+from queue import SimpleQueue
+from typing import Any
 
 import aiosqlite
-from sqlalchemy import Connection, create_engine, event, pool
+from sqlalchemy import Connection, Select, create_engine, event, pool
 from sqlalchemy.engine.interfaces import DBAPIConnection
 from sqlalchemy.exc import DBAPIError
 from sqlalchemy.ext.asyncio import AsyncConnection, AsyncEngine, create_async_engine
@@ -42,8 +45,9 @@ from sqlalchemy.pool import ConnectionPoolEntry
 from ._sql import translate_errors
 from .chain import Head
 from .migrate import upgrade_to_head
+from .recorder import ScannedEvent
 from .session import (
-    AfterCommit,
+    CoreWriteSession,
     Row,
     StreamHead,
     compile_insert,
@@ -58,12 +62,20 @@ __all__ = ["SQLiteRecorder", "open_sqlite"]
 
 _PRAGMA_NAMES = ("journal_mode", "synchronous", "busy_timeout")
 
-T = TypeVar("T")
 
-# aiosqlite runs every call as a function on its connection's thread; its private
-# ``_execute`` lets us send our own function (INSERT + COMMIT) as one call. It has been
-# there since aiosqlite's first release; without it we fall back to the public calls.
-_HAS_EXECUTE = callable(getattr(aiosqlite.Connection, "_execute", None))
+# aiosqlite runs every call as a function on its connection's thread, taken from the
+# queue ``_tx`` as ``(future, function)``; with no future it answers nothing. Putting our
+# own job there lets the writer run its batches on that thread (see eventstore.writer).
+# Both have been there since aiosqlite's first releases; without them the writer uses the
+# public API through SQLAlchemy (CoreWriteSession).
+def _driver_queue(driver: Any) -> SimpleQueue[Any] | None:
+    queue = getattr(driver, "_tx", None)
+    return queue if isinstance(queue, SimpleQueue) and hasattr(driver, "_conn") else None
+
+
+def _direct_driver(driver: Any) -> aiosqlite.Connection | None:
+    """The aiosqlite connection to read scan pages from directly, if the driver is one."""
+    return driver if isinstance(driver, aiosqlite.Connection) else None
 
 
 def _install_pragmas(engine: Any, busy_timeout_ms: int, *, explicit_begin: bool) -> None:
@@ -99,15 +111,12 @@ def _install_pragmas(engine: Any, busy_timeout_ms: int, *, explicit_begin: bool)
             connection.exec_driver_sql("BEGIN IMMEDIATE")
 
 
-def _first(rows: Iterable[Any]) -> Any:
-    return next(iter(rows), None)
+class _DriverThreadSession:
+    """A :class:`~eventstore.session.DriverThreadSession` on aiosqlite's own thread."""
 
-
-class _AiosqliteWriteSession:
-    """A :class:`~eventstore.session.WriteSession` on the aiosqlite connection itself."""
-
-    def __init__(self, driver: aiosqlite.Connection, dialect: Any) -> None:
+    def __init__(self, driver: aiosqlite.Connection, queue: SimpleQueue[Any], dialect: Any) -> None:
         self._driver = driver
+        self._queue = queue
         self._insert_sql, positional = compile_insert(dialect)
         assert positional  # qmark
         self._head_sql = str(head_query().compile(dialect=dialect))
@@ -116,86 +125,43 @@ class _AiosqliteWriteSession:
         self._stream_head_arity = len(stream_head.positiontup or ())
 
     @classmethod
-    async def create(cls, connection: AsyncConnection) -> _AiosqliteWriteSession:
+    async def create(cls, connection: AsyncConnection) -> _DriverThreadSession | CoreWriteSession:
+        """The session of the writer's connection: on aiosqlite's thread where possible."""
         raw = await connection.get_raw_connection()
-        return cls(raw.driver_connection, connection.dialect)
+        driver = raw.driver_connection
+        queue = _driver_queue(driver)
+        if queue is None:
+            return CoreWriteSession(connection)
+        return cls(driver, queue, connection.dialect)
 
-    async def load(self, streams: Sequence[str]) -> tuple[Head, dict[str, StreamHead]]:
-        head_sql, stream_sql = self._head_sql, self._stream_head_sql
-        arity = self._stream_head_arity
-        if not _HAS_EXECUTE:
-            driver = self._driver
-            try:
-                head = to_head(_first(await driver.execute_fetchall(head_sql)))
-                found = {
-                    s: to_stream_head(
-                        _first(await driver.execute_fetchall(stream_sql, (s,) * arity))
-                    )
-                    for s in streams
-                }
-            except sqlite3.Error as exc:
-                raise DBAPIError.instance(head_sql, None, exc, sqlite3.Error) from exc
-            return head, found
+    def submit(self, job: Callable[[], None]) -> None:
+        self._queue.put_nowait((None, job))
 
-        def work(db: sqlite3.Connection) -> tuple[Head, dict[str, StreamHead]]:
+    def load_now(self, streams: Sequence[str]) -> tuple[Head, dict[str, StreamHead]]:
+        db: sqlite3.Connection = self._driver._conn
+        head_sql, stream_sql, arity = self._head_sql, self._stream_head_sql, self._stream_head_arity
+        try:
             # Plain SELECTs: the driver opens no transaction for them.
             head = to_head(db.execute(head_sql).fetchone())
             found = {
                 s: to_stream_head(db.execute(stream_sql, (s,) * arity).fetchone()) for s in streams
             }
-            return head, found
-
-        return await self._run(work, head_sql)
-
-    async def commit(self, rows: list[Row], after_commit: AfterCommit | None) -> None:
-        sql = self._insert_sql
-        if not _HAS_EXECUTE:
-            await self._commit_with_public_calls(rows, after_commit)
-            return
-        driver = self._driver
-
-        def work() -> None:
-            db = driver._conn
-            try:
-                db.executemany(sql, rows)  # The driver BEGINs before it.
-                db.commit()
-            except BaseException:
-                # A failed row leaves the earlier ones in the open transaction. Should
-                # the rollback fail too, the writer replaces the connection anyway.
-                with contextlib.suppress(sqlite3.Error):
-                    if db.in_transaction:
-                        db.rollback()
-                raise
-            if after_commit is not None:
-                after_commit()
-
-        try:
-            await driver._execute(work)
-        except sqlite3.Error as exc:
-            raise DBAPIError.instance(sql, None, exc, sqlite3.Error) from exc
-
-    async def _commit_with_public_calls(
-        self, rows: list[Row], after_commit: AfterCommit | None
-    ) -> None:
-        driver, sql = self._driver, self._insert_sql
-        try:
-            await driver.executemany(sql, rows)
-            await driver.commit()
-        except sqlite3.Error as exc:
-            with contextlib.suppress(sqlite3.Error):
-                if driver.in_transaction:
-                    await driver.rollback()
-            raise DBAPIError.instance(sql, None, exc, sqlite3.Error) from exc
-        if after_commit is not None:
-            await asyncio.to_thread(after_commit)
-
-    async def _run(self, work: Callable[[sqlite3.Connection], T], sql: str) -> T:
-        driver = self._driver
-        try:
-            return await driver._execute(lambda: work(driver._conn))
         except sqlite3.Error as exc:
             # As SQLAlchemy's own execution would: IntegrityError, OperationalError, ...
-            raise DBAPIError.instance(sql, None, exc, sqlite3.Error) from exc
+            raise DBAPIError.instance(head_sql, None, exc, sqlite3.Error) from exc
+        return head, found
+
+    def commit_now(self, rows: list[Row]) -> None:
+        db: sqlite3.Connection = self._driver._conn
+        try:
+            db.executemany(self._insert_sql, rows)  # The driver BEGINs before it.
+            db.commit()
+        except sqlite3.Error as exc:
+            # A failed row leaves the earlier ones in the open transaction.
+            with contextlib.suppress(sqlite3.Error):
+                if db.in_transaction:
+                    db.rollback()
+            raise DBAPIError.instance(self._insert_sql, None, exc, sqlite3.Error) from exc
 
 
 def _migrate(path: Path, busy_timeout_ms: int) -> None:
@@ -224,6 +190,29 @@ class SQLiteRecorder(SQLRecorder):
         super().__init__(write_engine, read_engine, **kwargs)
         self.path = path
         self._read_pool_size = read_pool_size
+
+    async def _fetch_page(
+        self, connection: AsyncConnection, query: Select[Any]
+    ) -> list[ScannedEvent]:
+        # Straight from the driver, one call on its connection's thread, the rows as the
+        # sqlite3 module makes them: at a million events SQLAlchemy's Row per event costs
+        # more than SQLite's own work.
+        raw = await connection.get_raw_connection()
+        driver = _direct_driver(raw.driver_connection)
+        if driver is None:
+            return await super()._fetch_page(connection, query)
+        compiled = query.compile(
+            dialect=connection.dialect, compile_kwargs={"render_postcompile": True}
+        )
+        sql = str(compiled)
+        params = tuple(compiled.params[name] for name in compiled.positiontup or ())
+        try:
+            rows = list(await driver.execute_fetchall(sql, params))
+        except sqlite3.Error as exc:
+            raise DBAPIError.instance(sql, params, exc, sqlite3.Error) from exc
+        if rows and type(rows[0]) is not tuple:  # a row_factory was set on the connection
+            rows = [tuple(row) for row in rows]
+        return rows  # type: ignore[return-value]
 
     async def pragmas(self) -> dict[str, Any]:
         """Report the PRAGMAs in force on the writer's connection and on every read one.
@@ -312,7 +301,7 @@ async def open_sqlite(
         max_batch_requests=max_batch_requests,
         max_batch_events=max_batch_events,
         subscriber_buffer=subscriber_buffer,
-        session=_AiosqliteWriteSession.create,
+        session=_DriverThreadSession.create,
         head_file=head_file,
     )
     try:

@@ -1,4 +1,4 @@
-"""The group-commit writer: one task owns the write connection and batches appends.
+"""The group-commit writer: the sole owner of the write connection, it batches appends.
 
 ``append`` calls enqueue a request and wait on its future. The writer takes whatever is
 queued (up to a cap), checks each request's expected version against a cache of stream
@@ -12,6 +12,17 @@ The writer also computes each event's hash (:mod:`eventstore.chain`) from the ca
 hashes of the log's head and of each stream's last event, so tamper evidence costs one
 SHA-256 digest per event and no extra query.
 
+Where batches run depends on the session (:mod:`eventstore.session`):
+
+* a :class:`~eventstore.session.DriverThreadSession` (SQLite through aiosqlite) has a
+  thread that owns the connection. The writer runs the whole batch there (take what is
+  queued, plan, insert, commit, take what was queued meanwhile, ...) and answers the
+  appenders with one callback on their event loop per batch: the same single hop a
+  dedicated writer thread would cost, where a task on the loop awaiting the driver took
+  several turns of the loop per commit. The caches then belong to that thread.
+* any other :class:`~eventstore.session.WriteSession` is driven by a task on the loop
+  that awaits the session's ``commit``.
+
 The writer assigns ``seq`` itself from the last committed seq, so it must be the only
 writer of its database: one store per database file (or PostgreSQL database) at a time.
 A second writer would not corrupt anything (the primary key and the unique
@@ -22,8 +33,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import hashlib
-import time
+import threading
 from collections import deque
 from collections.abc import Awaitable, Callable, Sequence
 from dataclasses import dataclass
@@ -34,9 +44,9 @@ from sqlalchemy.exc import SQLAlchemyError
 from sqlalchemy.ext.asyncio import AsyncConnection, AsyncEngine
 
 from ._sql import copy_error, translate_errors
-from .chain import HEADER, Head
+from .batch import Append, Plan, append_error, plan_batch
+from .chain import Head
 from .recorder import (
-    ANY_VERSION,
     ConcurrencyError,
     EventStoreError,
     NewEvent,
@@ -44,8 +54,13 @@ from .recorder import (
     StoreClosedError,
     StoredEvent,
 )
-from .schema import from_micros
-from .session import CoreWriteSession, Row, StreamHead, WriteSession, WriteSessionFactory
+from .session import (
+    CoreWriteSession,
+    DriverThreadSession,
+    StreamHead,
+    WriteSession,
+    WriteSessionFactory,
+)
 from .subscriptions import SubscriptionHub
 
 __all__ = ["GroupCommitWriter", "WriterStats"]
@@ -71,26 +86,6 @@ class WriterStats:
 
 
 @dataclass(slots=True)
-class _Append:
-    stream: str
-    events: Sequence[NewEvent]
-    expected_version: int
-    future: asyncio.Future[list[StoredEvent]]
-
-
-@dataclass(slots=True)
-class _Plan:
-    # What a batch will do, decided before any row is written: the accepted requests
-    # with the events they will have stored, the rejected ones with their error, the
-    # rows to insert, and the head and stream heads once the batch is committed.
-    accepted: list[tuple[_Append, list[StoredEvent]]]
-    rejected: list[tuple[_Append, ConcurrencyError | ValueError]]
-    rows: list[Row]
-    head: Head
-    streams: dict[str, StreamHead]
-
-
-@dataclass(slots=True)
 class _Call:
     # Runs on the write connection between batches (diagnostics such as PRAGMA queries).
     function: Callable[[AsyncConnection], Awaitable[Any]]
@@ -106,7 +101,7 @@ class GroupCommitWriter:
         max_batch_requests: At most this many appends per transaction.
         max_batch_events: Stop adding appends to a batch once it has this many events
             (a single larger append still goes alone).
-        session: Makes the :class:`~eventstore.session.WriteSession` of the connection.
+        session: Makes the session of the connection.
         on_commit: Called with the new head after every batch that committed events,
             in commit order, off the event loop's thread (it may block on I/O). It
             must not raise.
@@ -126,23 +121,30 @@ class GroupCommitWriter:
         self._hub = hub
         self._max_requests = max_batch_requests
         self._max_events = max_batch_events
-        self._queue: deque[_Append | _Call] = deque()
-        self._wakeup = asyncio.Event()
+        self._queue: deque[Append | _Call] = deque()
         self._closing = False
         self._connection: AsyncConnection | None = None
         self._make_session = session
-        self._session: WriteSession | None = None
-        self._task: asyncio.Task[None] | None = None
+        self._session: WriteSession | DriverThreadSession | None = None
         self._loop: asyncio.AbstractEventLoop | None = None
+        self._on_commit = on_commit
         # Caches, valid only while this is the database's sole writer. None/absent
         # means "ask the database".
         self._head: Head | None = None
         self._streams: dict[str, StreamHead] = {}
-        self._on_commit = on_commit
         self.stats = WriterStats()
+        # Driven by a task on the loop:
+        self._task: asyncio.Task[None] | None = None
+        self._wakeup = asyncio.Event()
+        # Driven on the driver's thread: whether a drain job is submitted or a call runs
+        # (one at a time), guarded by the lock with the queue it empties.
+        self._driver: DriverThreadSession | None = None
+        self._lock = threading.Lock()
+        self._busy = False
+        self._idle: asyncio.Future[None] | None = None
 
     async def start(self) -> None:
-        """Open the write connection and start the writer task.
+        """Open the write connection and start writing.
 
         Raises:
             StorageError: The connection cannot be opened.
@@ -150,7 +152,12 @@ class GroupCommitWriter:
         self._loop = asyncio.get_running_loop()
         with translate_errors("open the write connection"):
             self._connection = await self._engine.connect()
-        self._task = asyncio.create_task(self._run(), name="eventstore-writer")
+            session = await self._make_session(self._connection)
+        if isinstance(session, DriverThreadSession):
+            self._driver = session
+        else:
+            self._session = session
+            self._task = asyncio.create_task(self._run(), name="eventstore-writer")
 
     def append(
         self, stream: str, batch: Sequence[NewEvent], expected_version: int
@@ -164,7 +171,7 @@ class GroupCommitWriter:
         if loop is None:
             raise StoreClosedError("the event store is not open")
         future: asyncio.Future[list[StoredEvent]] = loop.create_future()
-        self._enqueue(_Append(stream, batch, expected_version, future))
+        self._enqueue(Append(stream, batch, expected_version, future))
         return future
 
     async def call(self, function: Callable[[AsyncConnection], Awaitable[T]]) -> T:
@@ -178,22 +185,186 @@ class GroupCommitWriter:
         return await future
 
     async def stop(self) -> None:
-        """Commit everything queued, then stop the task and close the connection."""
+        """Commit everything queued, then stop writing and close the connection."""
         self._closing = True
-        self._wakeup.set()
         try:
-            if self._task is not None:
+            if self._driver is not None:
+                with self._lock:
+                    if self._busy:
+                        assert self._loop is not None
+                        self._idle = self._loop.create_future()
+                if self._idle is not None:
+                    await self._idle
+            elif self._task is not None:
+                self._wakeup.set()
                 await self._task
         finally:
             if self._connection is not None:
                 await self._connection.close()
                 self._connection = None
 
-    def _enqueue(self, request: _Append | _Call) -> None:
-        if self._closing or self._task is None or self._task.done():
+    def _enqueue(self, request: Append | _Call) -> None:
+        if self._closing or self._loop is None:
             raise StoreClosedError("the event store is closed")
-        self._queue.append(request)
-        self._wakeup.set()
+        driver = self._driver
+        if driver is None:
+            if self._task is None or self._task.done():
+                raise StoreClosedError("the event store is closed")
+            self._queue.append(request)
+            self._wakeup.set()
+            return
+        with self._lock:
+            self._queue.append(request)
+            if self._busy:
+                return  # The running drain (or the call's end) takes it.
+            self._busy = True
+        driver.submit(self._drain)
+
+    def _take_batch(self) -> list[Append]:
+        batch: list[Append] = []
+        n_events = 0
+        queue = self._queue
+        while queue and len(batch) < self._max_requests:
+            request = queue[0]
+            if isinstance(request, _Call):
+                break
+            if batch and n_events + len(request.events) > self._max_events:
+                break
+            queue.popleft()
+            # A caller that was cancelled before its turn is not written at all.
+            if not request.future.done():
+                batch.append(request)
+                n_events += len(request.events)
+        return batch
+
+    def _take_caches(self, plan: Plan) -> None:
+        # Only once the batch is durable.
+        self._head = plan.head
+        self._streams.update(plan.streams)
+
+    def _answer(self, plan: Plan) -> None:
+        # On the loop, once the batch is durable: count it, resolve every waiter,
+        # publish the events.
+        stats = self.stats
+        stats.batches += 1
+        stats.requests += len(plan.accepted)
+        stats.events += len(plan.rows)
+        if plan.rejected:
+            stats.conflicts += sum(isinstance(e, ConcurrencyError) for _, e in plan.rejected)
+        for request, stored in plan.accepted:
+            future = request.future
+            if not future.done():
+                future.set_result(stored)
+        for request, error in plan.rejected:
+            if not request.future.done():
+                request.future.set_exception(error)
+        if plan.rows and self._hub.active:
+            self._hub.publish([event for _, stored in plan.accepted for event in stored])
+
+    @staticmethod
+    def _fail(batch: list[Append], error: EventStoreError) -> None:
+        for request in batch:
+            if not request.future.done():
+                request.future.set_exception(copy_error(error))
+
+    # --- on the driver's thread -----------------------------------------------------------
+
+    def _drain(self) -> None:
+        # Submitted with _busy set; runs batches until the queue is empty or a call is
+        # next (which then runs on the loop, and submits the next drain when it is done).
+        assert self._driver is not None and self._loop is not None
+        try:
+            self._drain_batches(self._loop, self._driver)
+        except BaseException as exc:
+            # A bug, since batches catch their errors: answer what is queued, not hang it.
+            with self._lock:
+                stranded, idle = list(self._queue), self._idle
+                self._queue.clear()
+                self._busy = False
+            error = StorageError(f"the writer failed: {exc!r}")
+            self._loop.call_soon_threadsafe(self._strand, stranded, error, idle)
+
+    @staticmethod
+    def _strand(
+        requests: list[Append | _Call], error: StorageError, idle: asyncio.Future[None] | None
+    ) -> None:
+        for request in requests:
+            if not request.future.done():
+                request.future.set_exception(copy_error(error))
+        if idle is not None:
+            _resolve(idle)
+
+    def _drain_batches(self, loop: asyncio.AbstractEventLoop, driver: DriverThreadSession) -> None:
+        answer: Callable[[], None] | None = None
+        while True:
+            with self._lock:
+                queue = self._queue
+                if not queue or isinstance(queue[0], _Call):
+                    call = queue.popleft() if queue else None
+                    assert call is None or isinstance(call, _Call)
+                    if call is None:
+                        self._busy = False
+                    idle = None if call is not None else self._idle
+                    break
+                batch = self._take_batch()
+            if answer is not None:
+                loop.call_soon_threadsafe(answer)  # More is queued: answer at once.
+            answer = self._commit_on_thread(driver, batch) if batch else None
+        # The last thing before this thread waits again: the loop's thread, woken by it,
+        # then finds the interpreter free instead of waiting for it a second time.
+        loop.call_soon_threadsafe(self._after_drain, answer, call, idle)
+
+    def _commit_on_thread(
+        self, driver: DriverThreadSession, batch: list[Append]
+    ) -> Callable[[], None]:
+        # Returns what answers the batch, to be called on the loop.
+        try:
+            streams = self._streams
+            missing = [r.stream for r in batch if r.stream not in streams]
+            if missing or self._head is None:
+                self._head, found = driver.load_now(list(dict.fromkeys(missing)))
+                streams.update(found)
+            plan = plan_batch(batch, self._head, streams)
+            if plan.rows:
+                driver.commit_now(plan.rows)
+                if self._on_commit is not None:
+                    self._on_commit(plan.head)
+        except Exception as exc:
+            # The database may hold other than we believe (another writer?): forget the
+            # caches. The session has rolled back what the batch began.
+            self._head = None
+            self._streams.clear()
+            return partial(self._fail, batch, append_error(exc))
+        self._take_caches(plan)
+        return partial(self._answer, plan)
+
+    # --- on the loop ----------------------------------------------------------------------
+
+    def _after_drain(
+        self,
+        answer: Callable[[], None] | None,
+        call: _Call | None,
+        idle: asyncio.Future[None] | None,
+    ) -> None:
+        if answer is not None:
+            answer()
+        if call is not None:
+            # The drain stopped before this call; _busy stays set until it has run.
+            task = asyncio.ensure_future(self._run_call(call))
+            task.add_done_callback(lambda _: self._after_call())
+        if idle is not None:
+            _resolve(idle)
+
+    def _after_call(self) -> None:
+        assert self._driver is not None
+        with self._lock:
+            if self._queue:
+                self._driver.submit(self._drain)
+                return
+            self._busy = False
+            idle = self._idle
+        if idle is not None:
+            _resolve(idle)
 
     async def _run(self) -> None:
         answered = False
@@ -226,23 +397,6 @@ class GroupCommitWriter:
                 if not request.future.done():
                     request.future.set_exception(StoreClosedError("the event store is closed"))
 
-    def _take_batch(self) -> list[_Append]:
-        batch: list[_Append] = []
-        n_events = 0
-        queue = self._queue
-        while queue and len(batch) < self._max_requests:
-            request = queue[0]
-            if isinstance(request, _Call):
-                break
-            if batch and n_events + len(request.events) > self._max_events:
-                break
-            queue.popleft()
-            # A caller that was cancelled before its turn is not written at all.
-            if not request.future.done():
-                batch.append(request)
-                n_events += len(request.events)
-        return batch
-
     async def _run_call(self, call: _Call) -> None:
         assert self._connection is not None
         try:
@@ -254,14 +408,16 @@ class GroupCommitWriter:
             if not call.future.done():
                 call.future.set_result(result)
 
-    async def _commit(self, batch: list[_Append]) -> None:
+    async def _commit(self, batch: list[Append]) -> None:
         if not batch:
             return
         try:
             session = self._session
             if session is None:
                 assert self._connection is not None
-                session = self._session = await self._make_session(self._connection)
+                made = await self._make_session(self._connection)
+                assert not isinstance(made, DriverThreadSession)
+                session = self._session = made
             streams = self._streams
             missing = [r.stream for r in batch if r.stream not in streams]
             if missing or self._head is None:
@@ -269,25 +425,14 @@ class GroupCommitWriter:
                 head, found = await session.load(list(dict.fromkeys(missing)))
                 self._head = head
                 streams.update(found)
-            plan = self._plan(batch)
+            plan = plan_batch(batch, self._head, streams)
             if plan.rows:
                 on_commit = self._on_commit
                 after = None if on_commit is None else partial(on_commit, plan.head)
                 await session.commit(plan.rows, after)
         except Exception as exc:
-            # Not only database errors: whatever went wrong, each waiter gets an answer
-            # and the writer carries on with the next batch.
-            if isinstance(exc, EventStoreError):
-                error: EventStoreError = exc
-            else:
-                # str(exc) of a DBAPIError already names the driver error and the SQL.
-                kind = "" if isinstance(exc, SQLAlchemyError) else f"{type(exc).__name__}: "
-                error = StorageError(f"append failed: {kind}{exc}")
-                error.__cause__ = exc
             await self._after_failure()
-            for request in batch:
-                if not request.future.done():
-                    request.future.set_exception(copy_error(error))
+            self._fail(batch, append_error(exc))
             return
         except BaseException:
             # Cancelled (the loop is shutting down): whether the batch committed is unknown.
@@ -295,28 +440,8 @@ class GroupCommitWriter:
                 if not request.future.done():
                     request.future.set_exception(StoreClosedError("the event store is closed"))
             raise
+        self._take_caches(plan)
         self._answer(plan)
-
-    def _answer(self, plan: _Plan) -> None:
-        # Only once the batch is durable: take it into the caches and the counters,
-        # resolve every waiter, publish the events.
-        self._head = plan.head
-        self._streams.update(plan.streams)
-        stats = self.stats
-        stats.batches += 1
-        stats.requests += len(plan.accepted)
-        stats.events += len(plan.rows)
-        if plan.rejected:
-            stats.conflicts += sum(isinstance(e, ConcurrencyError) for _, e in plan.rejected)
-        for request, stored in plan.accepted:
-            future = request.future
-            if not future.done():
-                future.set_result(stored)
-        for request, error in plan.rejected:
-            if not request.future.done():
-                request.future.set_exception(error)
-        if plan.rows and self._hub.active:
-            self._hub.publish([event for _, stored in plan.accepted for event in stored])
 
     async def _after_failure(self) -> None:
         # The database may hold other than we believe (another writer?), and a failed
@@ -329,58 +454,7 @@ class GroupCommitWriter:
             with contextlib.suppress(SQLAlchemyError):
                 await self._connection.invalidate()
 
-    def _plan(self, batch: list[_Append]) -> _Plan:
-        # Pure Python: decide each request against the versions as they will be after
-        # the earlier requests of the batch, and build the rows and stored events with
-        # their hashes (eventstore.chain.link, inlined: this loop runs for every event
-        # at group-commit rates).
-        assert self._head is not None
-        seq, last_hash = self._head
-        micros = time.time_ns() // 1000
-        recorded_at = from_micros(micros)
-        streams = self._streams
-        in_batch: dict[str, StreamHead] = {}
-        accepted: list[tuple[_Append, list[StoredEvent]]] = []
-        rejected: list[tuple[_Append, ConcurrencyError | ValueError]] = []
-        rows: list[Row] = []
-        add_row = rows.append
-        new_stored = tuple.__new__  # StoredEvent's own __new__ without its keyword handling.
-        sha256, pack, join = hashlib.sha256, HEADER.pack, b"".join
-        for request in batch:
-            stream = request.stream
-            version, stream_hash = in_batch.get(stream) or streams[stream]
-            expected = request.expected_version
-            if expected != ANY_VERSION and expected != version:
-                rejected.append((request, ConcurrencyError(stream, expected, version)))
-                continue
-            before = seq, last_hash, len(rows)
-            stored: list[StoredEvent] = []
-            try:
-                stream_bytes = stream.encode()
-                n_stream = len(stream_bytes)
-                for event in request.events:
-                    seq += 1
-                    version += 1
-                    type_, data = event.type, event.data
-                    type_bytes = type_.encode()
-                    header = pack(seq, version, micros, n_stream, len(type_bytes), len(data))
-                    stream_hash = last_hash = sha256(
-                        join((last_hash, stream_hash, header, stream_bytes, type_bytes, data))
-                    ).digest()
-                    add_row((seq, stream, version, type_, data, micros, last_hash))
-                    stored.append(
-                        new_stored(
-                            StoredEvent, (seq, stream, version, type_, data, recorded_at, last_hash)
-                        )
-                    )
-            except UnicodeEncodeError as exc:
-                # A lone surrogate: SQLite could not store the name either.
-                seq, last_hash, n_rows = before
-                del rows[n_rows:]
-                rejected.append(
-                    (request, ValueError(f"stream or event type is not valid Unicode: {exc}"))
-                )
-                continue
-            accepted.append((request, stored))
-            in_batch[stream] = (version, stream_hash)
-        return _Plan(accepted, rejected, rows, Head(seq, last_hash), in_batch)
+
+def _resolve(future: asyncio.Future[None]) -> None:
+    if not future.done():
+        future.set_result(None)

@@ -8,6 +8,7 @@ return the events it causes, or raise an `ExecutiveError`; they do no I/O and re
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from executive_pb.executive.v1 import audit_pb2
@@ -35,6 +36,11 @@ ExtendedStatus = extended_status_pb2.ExtendedStatus
 ExecutionMode = executive_execution_mode_pb2.ExecutionMode
 SimulationMode = executive_execution_mode_pb2.SimulationMode
 
+
+# The states the fold compares with, as plain ints (an enum wrapper's attribute is a Python
+# __getattr__ call: a noticeable part of folding a large log).
+_UNSPECIFIED, _RUNNING, _FAILED, _SUCCEEDED = S.UNSPECIFIED, S.RUNNING, S.FAILED, S.SUCCEEDED
+_SUSPENSION = frozenset({S.SUSPENDING, S.SUSPENDED})
 
 NodeState = BehaviorTree.Node.State
 NOT_YET_RUN = (NodeState.SELECTED, NodeState.ACCEPTED, NodeState.EVALUATING_CONDITION)
@@ -78,7 +84,7 @@ class OperationState:
 
     @property
     def exists(self) -> bool:
-        return self.state != S.UNSPECIFIED and not self.deleted
+        return self.state != _UNSPECIFIED and not self.deleted
 
     @property
     def root(self) -> tuple[str, int]:
@@ -92,11 +98,15 @@ class OperationState:
 
 
 def _created(s: OperationState, e: ev.OperationCreated) -> None:
-    s.name = e.name
+    _named(s, e)
     s.tree = BehaviorTree()
     s.tree.CopyFrom(e.behavior_tree)
     s.index = TreeIndex(s.tree)
     s.run = TreeState.initial(s.index)
+
+
+def _named(s: OperationState, e: ev.OperationCreated) -> None:
+    s.name = e.name
     if e.HasField("diagnostics"):
         s.diagnostics = _copy(e.diagnostics)
 
@@ -107,23 +117,24 @@ def _started(s: OperationState, e: ev.OperationStarted) -> None:
 
 
 def _state_changed(s: OperationState, e: ev.OperationStateChanged) -> None:
-    if s.state == S.RUNNING and s.running_since is not None:
+    to_state = e.to_state
+    if s.state == _RUNNING and s.running_since is not None:
         _add_running_time(s, e.at)
-    s.state = e.to_state
-    s.history.append(e.to_state)
-    if e.to_state not in (S.SUSPENDING, S.SUSPENDED):
+    s.state = to_state
+    s.history.append(to_state)
+    if to_state not in _SUSPENSION:
         s.suspension = None
     elif s.suspension is None:
         # SUSPENDED directly is recovery after a restart; its reason names what was running.
         s.suspension = _suspension(e.reason)
-    if e.to_state == S.RUNNING:
+    if to_state == _RUNNING:
         s.running_since = _copy(e.at)
         if s.start_time is None:
             s.start_time = _copy(e.at)
-    if e.to_state == S.FAILED:
+    elif to_state == _FAILED:
         s.error = _copy(e.error)
         s.error_code = e.error_code
-    if e.to_state == S.SUCCEEDED and e.HasField("result"):
+    elif to_state == _SUCCEEDED and e.HasField("result"):
         s.result = _copy(e.result)
 
 
@@ -197,6 +208,10 @@ def _forked(s: OperationState, e: audit_pb2.OperationForked) -> None:
 def _reset(s: OperationState, e: ev.OperationReset) -> None:
     assert s.index is not None
     s.run.reset_run(s.index, keep_blackboard=e.keep_blackboard)
+    _reset_outcome(s, e)
+
+
+def _reset_outcome(s: OperationState, e: ev.OperationReset) -> None:
     s.started = None
     s.error = None
     s.error_code = 0
@@ -227,14 +242,29 @@ _EVOLVERS = {
 }
 
 
+def _engine_event(s: OperationState, event: Message) -> None:
+    assert s.index is not None
+    apply(s.run, s.index, event)
+
+
+def _engine_event_observed(s: OperationState, event: Message) -> None:
+    _engine_event(s, event)
+    observe(s, event)
+
+
+# One lookup per event (a fold of a large log is mostly this dispatch): engine events are
+# applied to the tree state, and those `observe` knows observed too.
+_HANDLERS = {
+    **dict.fromkeys(ENGINE_EVENT_TYPES, _engine_event),
+    ev.SuspendRequested: _engine_event_observed,
+    **_EVOLVERS,
+}
+assert len(_HANDLERS) == len(ENGINE_EVENT_TYPES) + len(_EVOLVERS)
+
+
 def evolve(s: OperationState, event: Message) -> None:
     """Fold one event into the operation state (the stream version is the caller's)."""
-    if isinstance(event, ENGINE_EVENT_TYPES):
-        assert s.index is not None
-        apply(s.run, s.index, event)
-        observe(s, event)
-        return
-    handler = _EVOLVERS.get(type(event))
+    handler = _HANDLERS.get(type(event))
     if handler is not None:
         handler(s, event)  # type: ignore[operator]
     # CommandRecorded changes no state: it is the audit trail.
@@ -242,7 +272,8 @@ def evolve(s: OperationState, event: Message) -> None:
 
 def observe(s: OperationState, event: Message) -> None:
     """The operation-level effect of an engine event whose tree-state effect is applied (the
-    engine applies its own events as it decides them; see Operation._step)."""
+    engine applies its own events as it decides them; see Operation._step). Only
+    SuspendRequested has one (`_HANDLERS` relies on it)."""
     if isinstance(event, ev.SuspendRequested):
         _suspend_requested(s, event)
 
@@ -252,6 +283,44 @@ def fold(events: list[Message]) -> OperationState:
     for event in events:
         evolve(state, event)
     state.version = len(events)
+    return state
+
+
+# An operation's lifecycle events, and what each does to the operation without its tree. The
+# same handlers as `evolve` (or their part that needs no tree), and no other event changes
+# these fields, so a fold of the lifecycle events alone equals `fold` of the whole stream in
+# LIFECYCLE_FIELDS (tests/executive/test_start_up.py checks it on recorded streams).
+_LIFECYCLE_EVOLVERS = {
+    ev.OperationCreated: _named,
+    ev.OperationStateChanged: _state_changed,
+    ev.OperationReset: _reset_outcome,
+    ev.OperationDeleted: _deleted,
+}
+LIFECYCLE_EVENT_TYPES = frozenset(cls.DESCRIPTOR.name for cls in _LIFECYCLE_EVOLVERS)
+LIFECYCLE_FIELDS = (
+    "name",
+    "state",
+    "history",
+    "error",
+    "error_code",
+    "result",
+    "deleted",
+    "diagnostics",
+    "start_time",
+    "execution_time",
+)
+
+
+def fold_lifecycle(events: Iterable[Message]) -> OperationState:
+    """The lifecycle of an operation, from its lifecycle events (others among `events` are
+    skipped): exact in LIFECYCLE_FIELDS, everything else left at its default (no tree, no
+    run). What start-up lists a finished operation by until it is folded; the stream
+    version is the caller's."""
+    state = OperationState()
+    for event in events:
+        handler = _LIFECYCLE_EVOLVERS.get(type(event))
+        if handler is not None:
+            handler(state, event)  # type: ignore[operator]
     return state
 
 

@@ -8,10 +8,11 @@ the caller (`Actor`), accepted or not; queries read committed state only.
 from __future__ import annotations
 
 import asyncio
+import logging
 import uuid
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import (
@@ -23,7 +24,7 @@ from google.protobuf import timestamp_pb2
 from google.protobuf.message import Message
 
 from bt.load import TreeValidationError, load_tree
-from eventstore import ANY_VERSION, NO_STREAM, Recorder, StoredEvent
+from eventstore import ANY_VERSION, NO_STREAM, Recorder
 from executive import aggregate, codec
 from executive.aggregate import OperationState, fold, stream_name
 from executive.errors import (
@@ -33,6 +34,7 @@ from executive.errors import (
     OperationNotFoundError,
     PreconditionError,
 )
+from executive.lifecycle import TERMINAL
 from executive.operation import AT_REST_STREAM, Decide, Operation
 from executive.recovery import RecoveryPolicy
 from executive.snapshots import SnapshotBook
@@ -50,8 +52,11 @@ OPERATION_PREFIX = "operation-"
 # exist, not every event ever written. Written after the delete commits; a stream missing here
 # (crash in between) is read and found deleted, which is only slower.
 CLOSED_STREAM = "executive-closed"
-SCAN_THRESHOLD = 64  # more streams to fold than this: one scan of the log instead of reads
-SCAN_PAGE = 5000
+SCAN_THRESHOLD = 64  # more streams to read than this: one scan of the log instead of reads
+SCAN_PAGE = 10_000
+SUMMARY_BATCH = 1000  # at-rest summaries per append
+
+log = logging.getLogger("executive.application")
 
 
 def system_clock() -> timestamp_pb2.Timestamp:
@@ -107,12 +112,19 @@ class Executive:
         self._new_name = new_name
         self._operations: dict[str, Operation] = {}
         self._create_lock = asyncio.Lock()
+        self._view_lock = asyncio.Lock()
         self.snapshots = SnapshotBook(store, clock)
 
     # -- start-up ------------------------------------------------------------------------------
 
     async def start(self) -> None:
-        """Rebuild every operation from the log."""
+        """Rebuild every operation from the log.
+
+        Only operations that are not finished are folded and recovered: a finished one is
+        taken at rest, from its summary if one is of the stream's version, else from its
+        lifecycle events alone (`aggregate.fold_lifecycle`, exact in what operations are
+        listed by), and folded on first need. Operations are in the order of their names.
+        """
         closed = {
             event.stream
             for event in map(codec.decode, await self.store.read_stream(CLOSED_STREAM))
@@ -122,49 +134,81 @@ class Executive:
         for event in map(codec.decode, await self.store.read_stream(AT_REST_STREAM)):
             if isinstance(event, ev.OperationAtRest):
                 at_rest[stream_name(event.name)] = event
-        to_fold: list[str] = []
+        restored: dict[str, Operation] = {}  # by stream
+        versions: dict[str, int] = {}  # streams without a summary of their version
         for stream, version in await self.store.list_streams():
             if not stream.startswith(OPERATION_PREFIX) or stream in closed:
                 continue
             summary = at_rest.get(stream)
             if summary is not None and summary.version == version:
                 # Finished and unchanged since: no fold now (start-up follows live operations).
-                op = Operation.at_rest(
-                    summary,
-                    store=self.store,
-                    skills=self.skills,
-                    clock=self._clock,
-                    world=self.world,
-                )
-                self._operations[summary.name] = op
+                restored[stream] = Operation.at_rest(summary, **self._parts())
             else:
-                to_fold.append(stream)
-        for records in await self._read_streams(to_fold):
-            state = fold([codec.decode(r) for r in records])
+                versions[stream] = version
+        lifecycles = await self._histories(versions, types=aggregate.LIFECYCLE_EVENT_TYPES)
+        live: list[str] = []
+        for stream, events in lifecycles.items():
+            lifecycle = aggregate.fold_lifecycle(events)
+            if not lifecycle.exists:
+                continue  # deleted (the crash came before its stream was closed)
+            if lifecycle.state in TERMINAL:
+                lifecycle.version = versions[stream]
+                restored[stream] = Operation.finished(lifecycle, **self._parts())
+            else:
+                live.append(stream)
+        folded: list[Operation] = []
+        for stream, state in (await self._fold_streams(live)).items():
             if state.exists:
-                op = self._operation(state)
-                self._operations[state.name] = op
-                interrupted = await op.recover(self.config.on_recovery)
-                if interrupted and self.config.on_recovery == RecoveryPolicy.RESUME:
-                    await self._resume_recovered(op)
+                restored[stream] = op = self._operation(state)
+                folded.append(op)
+        for stream in sorted(restored):
+            op = restored[stream]
+            self._operations[op.name] = op
+        for op in folded:
+            interrupted = await op.recover(self.config.on_recovery)
+            if interrupted and self.config.on_recovery == RecoveryPolicy.RESUME:
+                await self._resume_recovered(op)
         await self.snapshots.load()
 
-    async def _read_streams(self, streams: list[str]) -> list[list[StoredEvent]]:
-        """The records of each of `streams`: one read each when they are few, else one scan
-        of the whole log in large pages (a read per stream costs a round trip each)."""
+    async def _histories(
+        self, streams: Collection[str], *, types: Collection[str]
+    ) -> dict[str, list[Message]]:
+        """The decoded events of `types` of each of `streams`: one read each when they are
+        few, else one scan of the log in large pages (a read per stream costs a round trip
+        each)."""
         if len(streams) <= SCAN_THRESHOLD:
-            return [await self.store.read_stream(stream) for stream in streams]
-        wanted: dict[str, list[StoredEvent]] = {stream: [] for stream in streams}
-        after = 0
-        while True:
-            page = await self.store.read_all(after_seq=after, limit=SCAN_PAGE)
-            for record in page:
-                bucket = wanted.get(record.stream)
+            return {
+                stream: [
+                    codec.decode(r) for r in await self.store.read_stream(stream) if r.type in types
+                ]
+                for stream in streams
+            }
+        wanted: dict[str, list[Message]] = {stream: [] for stream in streams}
+        decode = codec.decode_scanned
+        async for page in self.store.scan(types=types, page_size=SCAN_PAGE):
+            for event in page:
+                bucket = wanted.get(event[1])  # its stream
                 if bucket is not None:
-                    bucket.append(record)
-            if len(page) < SCAN_PAGE:
-                return list(wanted.values())
-            after = page[-1].seq
+                    bucket.append(decode(event))
+        return wanted
+
+    async def _fold_streams(self, streams: Collection[str]) -> dict[str, OperationState]:
+        """The fold of each of `streams`: read one by one when they are few, else folded
+        event by event from one scan of the log (no stream's events kept in memory)."""
+        if len(streams) <= SCAN_THRESHOLD:
+            return {stream: fold(await self._decoded(stream)) for stream in streams}
+        states = {stream: OperationState() for stream in streams}
+        decode, evolve = codec.decode_scanned, aggregate.evolve
+        async for page in self.store.scan(page_size=SCAN_PAGE):
+            for event in page:
+                state = states.get(event[1])  # its stream
+                if state is not None:
+                    evolve(state, decode(event))
+                    state.version += 1  # the scan is in seq order: versions 1, 2, ... in turn
+        return states
+
+    async def _decoded(self, stream: str) -> list[Message]:
+        return [codec.decode(r) for r in await self.store.read_stream(stream)]
 
     async def _resume_recovered(self, op: Operation) -> None:
         request = executive_service_pb2.ResumeOperationRequest(name=op.name)
@@ -178,14 +222,51 @@ class Executive:
         await asyncio.gather(*(op.close() for op in self._operations.values()))
 
     def _operation(self, state: OperationState) -> Operation:
-        return Operation(
-            state, store=self.store, skills=self.skills, clock=self._clock, world=self.world
-        )
+        return Operation(state, **self._parts())
+
+    def _parts(self) -> dict[str, Any]:
+        return {
+            "store": self.store,
+            "skills": self.skills,
+            "clock": self._clock,
+            "world": self.world,
+        }
 
     # -- queries -------------------------------------------------------------------------------
 
     def list(self) -> list[Operation]:
         return list(self._operations.values())
+
+    async def viewable(self, name: str) -> Operation:
+        """`get`, ready to show (see `Operation.viewable`)."""
+        return await self.get(name).viewable()
+
+    async def viewable_all(self) -> list[Operation]:
+        """Every operation, ready to show: those start-up took at rest without a summary are
+        folded first (from one scan of the log when they are many), and their summaries
+        recorded."""
+        async with self._view_lock:  # one scan at a time; a listing behind it finds it done
+            pending = [op for op in self._operations.values() if op.needs_view]
+            if len(pending) > SCAN_THRESHOLD:
+                states = await self._fold_streams([stream_name(op.name) for op in pending])
+                summaries: list[Message] = []
+                for op in pending:
+                    taken = op.take_fold(states[stream_name(op.name)])
+                    if taken and op.state.state in TERMINAL:
+                        summaries.append(op.at_rest_summary(op.metadata()))
+                await self._record_summaries(summaries)
+            for op in pending:
+                await op.viewable()  # those not taken above (a command folded it meanwhile)
+        return self.list()
+
+    async def _record_summaries(self, summaries: list[Message]) -> None:
+        """Best effort, as `Operation._record_at_rest`."""
+        try:
+            for start in range(0, len(summaries), SUMMARY_BATCH):
+                batch = codec.encode_all(summaries[start : start + SUMMARY_BATCH])
+                await self.store.append(AT_REST_STREAM, batch, ANY_VERSION)
+        except Exception:
+            log.exception("could not record operations at rest; start-up will fold them")
 
     async def loaded(self, name: str) -> Operation:
         """`get`, with the operation's whole state folded (blackboard, breakpoints)."""

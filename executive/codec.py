@@ -8,7 +8,7 @@ from executive_pb.executive.v1 import audit_pb2, events_pb2
 from google.protobuf import json_format, message_factory
 from google.protobuf.message import DecodeError, Message
 
-from eventstore import NewEvent, StoredEvent
+from eventstore import NewEvent, ScannedEvent, StoredEvent
 
 _TYPES: dict[str, type[Message]] = {
     name: message_factory.GetMessageClass(desc)
@@ -35,18 +35,23 @@ def encode_all(events: Iterable[Message]) -> list[NewEvent]:
 
 
 def decode(record: StoredEvent) -> Message:
+    return decode_scanned(record[:5])  # (seq, stream, version, type, data)
+
+
+def decode_scanned(event: ScannedEvent) -> Message:
+    """`decode` of an event as `Recorder.scan` reads it: (seq, stream, version, type, data)."""
+    seq, stream, version, type_, data = event
     try:
-        cls = _TYPES[record.type]
+        cls = _TYPES[type_]
     except KeyError:
         raise UnknownEventTypeError(
-            f"event {record.seq} has type {record.type!r}, which this executive does not know"
+            f"event {seq} has type {type_!r}, which this executive does not know"
         ) from None
     try:
-        return cls.FromString(record.data)
+        return cls.FromString(data)
     except DecodeError as exc:
         raise UndecodableEventError(
-            f"event {record.seq} (stream {record.stream!r}, version {record.version}) is not a "
-            f"valid {record.type}: {exc}"
+            f"event {seq} (stream {stream!r}, version {version}) is not a valid {type_}: {exc}"
         ) from exc
 
 

@@ -85,7 +85,9 @@ class Operation:
         self._view_version = -1
         self._view_blackboard: dict[str, dict[str, any_pb2.Any]] = {}
         self._deciding = False
-        # At rest (terminal) and not folded yet: start-up took this summary instead.
+        # Finished and not folded yet (start-up took it at rest): `state` has only what the
+        # operation is listed by, and the view is the summary's, if there is one.
+        self._folded = True
         self._at_rest: ev.OperationAtRest | None = None
 
     @classmethod
@@ -100,16 +102,60 @@ class Operation:
             result=summary.result if summary.has_result else None,
         )
         op = cls(state, **parts)  # type: ignore[arg-type]
+        op._folded = False
         op._at_rest = summary
         return op
 
+    @classmethod
+    def finished(cls, lifecycle: OperationState, **parts: object) -> Operation:
+        """A finished operation without a summary, from the fold of its lifecycle events
+        (`aggregate.fold_lifecycle`, with the stream's version); folded from its stream on
+        first need, its view (`viewable`) included."""
+        op = cls(lifecycle, **parts)  # type: ignore[arg-type]
+        op._folded = False
+        return op
+
+    @property
+    def folded(self) -> bool:
+        """Whether `state` is the fold of the whole stream (false: taken at rest)."""
+        return self._folded
+
+    @property
+    def needs_view(self) -> bool:
+        """Taken at rest without a summary: `metadata()` needs `viewable()` first."""
+        return not self._folded and self._at_rest is None
+
     async def loaded(self) -> Operation:
         """This operation with its whole state folded (for commands and blackboard reads)."""
-        if self._at_rest is not None:
-            events = await operation_events(self._store, self.name)
-            state = fold(events)
-            self.state, self._at_rest, self._view_version = state, None, -1
+        if not self._folded:
+            async with self._lock:  # one fold, and no commit while it reads
+                if not self._folded:
+                    self._take(fold(await operation_events(self._store, self.name)))
         return self
+
+    async def viewable(self) -> Operation:
+        """This operation ready to show (`metadata()`): a finished one that start-up took
+        without a summary is folded now, and its summary recorded, so that the next start-up
+        takes it at rest with its view."""
+        if self.needs_view:
+            async with self._lock:
+                if not self._folded:
+                    self._take(fold(await operation_events(self._store, self.name)))
+                    if self.state.state in TERMINAL:
+                        await self._record_at_rest(self.metadata())
+        return self
+
+    def take_fold(self, state: OperationState) -> bool:
+        """Take `state`, a fold of this operation's whole stream read elsewhere (a scan for
+        many operations at once), if this one is not folded yet and `state` is of its
+        current version; whether it was taken."""
+        if self._folded or self._lock.locked() or state.version != self.state.version:
+            return False
+        self._take(state)
+        return True
+
+    def _take(self, state: OperationState) -> None:
+        self.state, self._folded, self._at_rest, self._view_version = state, True, None, -1
 
     @property
     def name(self) -> str:
@@ -119,6 +165,8 @@ class Operation:
 
     def metadata(self) -> run_metadata_pb2.RunMetadata:
         """The RunMetadata of the committed state (never of a step still being appended)."""
+        if self.needs_view:
+            raise AssertionError(f"operation {self.name} has no view yet: await viewable()")
         if self._at_rest is not None and self._view_version != self.state.version:
             self._view = self._at_rest.metadata
             self._view_state = copy.copy(self.state)
@@ -137,7 +185,7 @@ class Operation:
 
     def committed_blackboard(self) -> dict[str, dict[str, any_pb2.Any]]:
         """The blackboard of the committed state, by scope (what blackboard reads show)."""
-        if self._at_rest is not None:
+        if not self._folded:
             raise AssertionError("load the operation first (Operation.loaded)")
         self.metadata()
         return self._view_blackboard
@@ -145,7 +193,10 @@ class Operation:
     def committed_state(self) -> OperationState:
         """The state `metadata()` renders: what `views.operation` may read (done, result,
         error), never a step still being appended. A shallow copy: evolve replaces those
-        fields, it does not change them in place."""
+        fields, it does not change them in place. Not folded yet, the state is only what the
+        operation is listed by, and nothing changes it before it is folded."""
+        if self.needs_view:
+            return self.state
         self.metadata()
         assert self._view_state is not None
         return self._view_state
@@ -342,14 +393,26 @@ class Operation:
         async with self._changed:
             self._changed.notify_all()
 
-    async def _record_at_rest(self) -> None:
+    async def _record_at_rest(self, metadata: run_metadata_pb2.RunMetadata | None = None) -> None:
         """Best effort after the commit: a start-up that finds no summary (or an older one)
-        folds the stream, which is only slower."""
+        folds the stream when the view is needed, which is only slower."""
+        summary = self.at_rest_summary(metadata)
+        try:
+            await self._store.append(AT_REST_STREAM, codec.encode_all([summary]), ANY_VERSION)
+        except Exception:
+            log.exception("could not record %s at rest; start-up will fold it", self.name)
+
+    def at_rest_summary(
+        self, metadata: run_metadata_pb2.RunMetadata | None = None
+    ) -> ev.OperationAtRest:
+        """The summary of this (folded, finished) operation that start-up may take instead of
+        folding its stream, as long as the stream is still at its version; `metadata` is the
+        view of this state if the caller has it (else it is rendered)."""
         s = self.state
         summary = ev.OperationAtRest(
             name=s.name,
             version=s.version,
-            metadata=run_metadata(s),
+            metadata=run_metadata(s) if metadata is None else metadata,
             error_code=s.error_code,
             has_result=s.result is not None,
         )
@@ -357,10 +420,7 @@ class Operation:
             summary.error.CopyFrom(s.error)
         if s.result is not None:
             summary.result.CopyFrom(s.result)
-        try:
-            await self._store.append(AT_REST_STREAM, codec.encode_all([summary]), ANY_VERSION)
-        except Exception:
-            log.exception("could not record %s at rest; start-up will fold it", s.name)
+        return summary
 
     async def _rebuild(self) -> None:
         self.state = fold(await operation_events(self._store, self.name))

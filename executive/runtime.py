@@ -18,6 +18,7 @@ import grpc
 from eventstore import EventStoreError, StorageError, open_sqlite, verify
 from executive.application import Executive, ExecutiveConfig
 from executive.recovery import RecoveryPolicy
+from executive.service.errors import wait_for_unfinished
 from executive.service.server import build_server
 from skills import SkillRegistry, builtin_skills
 
@@ -84,6 +85,9 @@ class RunningExecutive:
 
     async def stop(self, grace: float = 1.0) -> None:
         await self.server.stop(grace)
+        with contextlib.suppress(TimeoutError):  # a command stuck that long is given up on
+            async with asyncio.timeout(max(grace, 1.0)):
+                await wait_for_unfinished()
         await self.app.close()
         await self.app.store.close()
 

@@ -4,10 +4,12 @@
     anything else                       → INTERNAL (a bug), logged with its traceback
 
 Every servicer method is wrapped by `translate_errors`, so codes are the same across RPCs.
+It also runs the method to its end when the client goes away mid-call (see `_run_to_end`).
 """
 
 from __future__ import annotations
 
+import asyncio
 import functools
 import logging
 from collections.abc import Awaitable, Callable
@@ -50,7 +52,7 @@ def translate_errors(
     @functools.wraps(method)
     async def wrapper(self: Any, request: Any, context: grpc.aio.ServicerContext) -> T:
         try:
-            return await method(self, request, context)
+            return await _run_to_end(method(self, request, context), method.__name__)
         except ExecutiveError as exc:
             await context.abort_with_status(rpc_status.to_status(to_status(exc)))
         except (grpc.aio.AbortError, grpc.RpcError):
@@ -61,3 +63,39 @@ def translate_errors(
         raise AssertionError("unreachable")
 
     return wrapper
+
+
+# Methods whose client went away before they ended, kept referenced until they do.
+_unfinished: set[asyncio.Task[Any]] = set()
+
+
+async def _run_to_end(call: Awaitable[T], name: str) -> T:
+    """Await `call` in a task of its own that a cancelled caller does not cancel.
+
+    gRPC cancels a handler when its client hangs up or its deadline passes. A command
+    stopped there could be between its append and folding it (the log would have events
+    its operation's state has not) or between committing a skill call and starting it:
+    so the command runs to its end, and only the answer is lost, as the client chose.
+    """
+    task = asyncio.ensure_future(call)
+    try:
+        return await asyncio.shield(task)
+    except asyncio.CancelledError:
+        if not task.done():
+            _unfinished.add(task)
+            task.add_done_callback(functools.partial(_finished, name))
+        raise
+
+
+def _finished(name: str, task: asyncio.Task[Any]) -> None:
+    _unfinished.discard(task)
+    if not task.cancelled() and isinstance(task.exception(), Exception):
+        exc = task.exception()
+        if not isinstance(exc, ExecutiveError):
+            log.error("%s failed after its client went away", name, exc_info=exc)
+
+
+async def wait_for_unfinished() -> None:
+    """Let commands whose clients went away end (before the log closes)."""
+    if _unfinished:
+        await asyncio.wait(set(_unfinished))

@@ -26,8 +26,12 @@ DEFAULT_WAIT_S = 3600.0
 DEADLINE_MARGIN_S = 0.25  # WaitOperation answers this long before the caller's deadline
 
 
-def _op(op: Operation) -> operations_pb2.Operation:
+def _view(op: Operation) -> operations_pb2.Operation:
     return views.operation(op.committed_state(), op.metadata())
+
+
+async def _op(op: Operation) -> operations_pb2.Operation:
+    return _view(await op.viewable())
 
 
 class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
@@ -51,31 +55,32 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
             )
             await self.app.record_rejection(actor.record("CreateOperation", request), error)
             raise error
-        return _op(await self.app.create(request.behavior_tree, actor, request))
+        return await _op(await self.app.create(request.behavior_tree, actor, request))
 
     @translate_errors
     async def ListOperations(
         self, request: operations_pb2.ListOperationsRequest, context: grpc.aio.ServicerContext
     ) -> operations_pb2.ListOperationsResponse:
-        return operations_pb2.ListOperationsResponse(operations=[_op(op) for op in self.app.list()])
+        operations = [_view(op) for op in await self.app.viewable_all()]
+        return operations_pb2.ListOperationsResponse(operations=operations)
 
     @translate_errors
     async def GetOperation(
         self, request: operations_pb2.GetOperationRequest, context: grpc.aio.ServicerContext
     ) -> operations_pb2.Operation:
-        return _op(self.app.get(request.name))
+        return await _op(self.app.get(request.name))
 
     @translate_errors
     async def GetOperationMetadata(
         self, request: pb.GetOperationMetadataRequest, context: grpc.aio.ServicerContext
     ) -> run_metadata_pb2.RunMetadata:
-        return self.app.get(request.name).metadata()
+        return (await self.app.viewable(request.name)).metadata()
 
     @translate_errors
     async def GetOperationView(
         self, request: pb.GetOperationViewRequest, context: grpc.aio.ServicerContext
     ) -> operations_pb2.Operation:
-        op = self.app.get(request.name)
+        op = await self.app.viewable(request.name)
         metadata: run_metadata_pb2.RunMetadata | None = op.metadata()
         kind = request.WhichOneof("view_type")
         if kind == "metadata_fieldmask":
@@ -97,7 +102,7 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
     async def StartOperation(
         self, request: pb.StartOperationRequest, context: grpc.aio.ServicerContext
     ) -> operations_pb2.Operation:
-        return _op(await self.app.start_operation(request.name, request, actor_of(context)))
+        return await _op(await self.app.start_operation(request.name, request, actor_of(context)))
 
     @translate_errors
     async def CancelOperation(
@@ -123,7 +128,7 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
             timeout = min(timeout, max(remaining - DEADLINE_MARGIN_S, 0.0))
         await op.wait(lambda s: s.state in TERMINAL or s.deleted, timeout)
         await asyncio.sleep(0)
-        return _op(op)
+        return await _op(op)
 
     @translate_errors
     async def SuspendOperation(
@@ -146,7 +151,7 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
             lambda s, now: aggregate.decide_resume(s, request, now),
         )
         op.resume_interrupted_calls()
-        return _op(op)
+        return await _op(op)
 
     @translate_errors
     async def ResetOperation(

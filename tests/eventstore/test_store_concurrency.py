@@ -180,12 +180,24 @@ async def test_batch_limits_are_respected(db_path: Path) -> None:
 
 async def test_cancelled_append_before_its_turn_writes_nothing(store: SQLiteRecorder) -> None:
     await store.append("s", [ev(0)], NO_STREAM)
+    # A call on the write connection holds the writer: what is queued behind it waits.
+    holding, release = asyncio.Event(), asyncio.Event()
+
+    async def hold(connection: object) -> None:
+        holding.set()
+        await release.wait()
+
+    held = asyncio.ensure_future(store._writer.call(hold))
+    await holding.wait()
     task = asyncio.ensure_future(store.append("s", [ev(1)], 1))
-    await asyncio.sleep(0)  # Queued, but the writer has not taken it yet.
+    await asyncio.sleep(0)  # Queued behind the call.
     task.cancel()
     with pytest.raises(asyncio.CancelledError):
         await task
+    release.set()
+    await held
     assert [e.version for e in await store.append("s", [ev(2)], 1)] == [2]
+    assert [e.data for e in await store.read_stream("s")] == [b"payload-0", b"payload-2"]
 
 
 # The model: a dict of streams to the list of their payloads, and the global log.

@@ -192,15 +192,16 @@ async def test_a_log_written_before_hashing_is_upgraded_and_hashed(db_path: Path
         engine.dispose()
 
 
-async def test_without_aiosqlites_private_execute_the_public_calls_do(
+async def test_without_aiosqlites_private_queue_the_public_calls_do(
     db_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    # The fast path relies on aiosqlite's private Connection._execute; should a release
-    # drop it, the writer falls back to aiosqlite's public calls with the same outcome.
+    # The fast path relies on aiosqlite's private queue of its thread's work; should a
+    # release drop it, the writer falls back to SQLAlchemy's public calls, same outcome.
     import eventstore.sqlite
 
-    monkeypatch.setattr(eventstore.sqlite, "_HAS_EXECUTE", False)
+    monkeypatch.setattr(eventstore.sqlite, "_driver_queue", lambda driver: None)
     async with await open_sqlite(db_path) as store:
+        assert store._writer._driver is None  # Driven by a task on the loop.
         await store.append("s", [ev(1), ev(2)], NO_STREAM)
         raw_execute(db_path, "INSERT INTO events VALUES (4, 'x', 1, 't', x'00', 0, x'00')")
         with pytest.raises(StorageError):
@@ -213,3 +214,70 @@ async def test_without_aiosqlites_private_execute_the_public_calls_do(
             b"payload-2",
             b"payload-3",
         ]
+
+
+async def test_batches_run_on_aiosqlites_thread_and_answer_on_the_loop(
+    db_path: Path, tmp_path: Path
+) -> None:
+    # The head file is written right after each commit, where the batch committed.
+    import threading
+
+    import eventstore.sql
+
+    threads: list[int] = []
+    original = eventstore.sql.write_head_file_quietly
+
+    def spy(path: Path, head: object) -> None:
+        threads.append(threading.get_ident())
+        original(path, head)  # type: ignore[arg-type]
+
+    eventstore.sql.write_head_file_quietly = spy  # type: ignore[assignment]
+    try:
+        async with await open_sqlite(db_path, head_file=tmp_path / "head.json") as store:
+            assert store._writer._driver is not None
+            answered: list[int] = []
+            for i in range(3):
+                await store.append("s", [ev(i)], ANY_VERSION)
+                answered.append(threading.get_ident())
+            driver_thread = store._writer._driver._driver._thread.ident
+    finally:
+        eventstore.sql.write_head_file_quietly = original  # type: ignore[assignment]
+    assert threads == [driver_thread] * 3
+    assert answered == [threading.get_ident()] * 3
+    assert driver_thread != threading.get_ident()
+
+
+async def test_a_call_runs_between_the_batches_queued_around_it(store: SQLiteRecorder) -> None:
+    from sqlalchemy import text
+
+    async def count(connection: object) -> int:
+        result = await connection.execute(text("SELECT count(*) FROM events"))  # type: ignore[attr-defined]
+        n = result.scalar_one()
+        await connection.rollback()  # type: ignore[attr-defined]
+        return int(n)
+
+    before = [asyncio.ensure_future(store.append(f"a{i}", [ev(i)], NO_STREAM)) for i in range(3)]
+    seen = asyncio.ensure_future(store._writer.call(count))
+    after = [asyncio.ensure_future(store.append(f"b{i}", [ev(i)], NO_STREAM)) for i in range(4)]
+    await asyncio.gather(*before, seen, *after)
+    assert seen.result() == 3
+    assert [e.seq for t in after for e in t.result()] == [4, 5, 6, 7]
+    # And the writer goes on after it, on both paths.
+    assert [e.seq for e in await store.append("c", [ev(0)], NO_STREAM)] == [8]
+
+
+async def test_a_fault_in_the_writer_thread_fails_the_appends_instead_of_hanging(
+    db_path: Path,
+) -> None:
+    async with await open_sqlite(db_path) as store:
+        writer = store._writer
+
+        def broken() -> list[object]:
+            raise RuntimeError("a bug")
+
+        writer._take_batch = broken  # type: ignore[method-assign]
+        with pytest.raises(StorageError, match="the writer failed: RuntimeError"):
+            await asyncio.wait_for(store.append("s", [ev(1)], NO_STREAM), 10)
+        del writer._take_batch
+        # Nothing was written, and the writer takes the next append as usual.
+        assert [e.seq for e in await store.append("s", [ev(1)], NO_STREAM)] == [1]

@@ -230,9 +230,10 @@ def test_log_tail_follows_across_a_server_restart_without_gaps_or_repeats(tmp_pa
         seqs = [int(x.split()[0]) for x in seen]
         assert seqs == list(range(1, len(log_records(config.db)) + 1))
     finally:
+        server.stop()
         tail.terminate()
         tail.wait(timeout=10)
-        assert "reconnecting" in tail.stderr.read()  # type: ignore[union-attr]
+        stderr = tail.stderr.read()  # type: ignore[union-attr]
         tail.stdout.close()  # type: ignore[union-attr]
         tail.stderr.close()  # type: ignore[union-attr]
-        server.stop()
+    assert "reconnecting" in stderr

@@ -609,6 +609,7 @@ class LifecycleMachine(RuleBasedStateMachine):
         """(b) every operation stream in the log is a walk of the lifecycle graph."""
         for stream, records in self._log.operation_streams().items():
             assert_walk(stream, decode_all(records))
+            assert_lifecycle_fold_agrees(stream, decode_all(records))
 
     @invariant()
     def rebuild_equals_live_when_quiescent(self) -> None:
@@ -630,10 +631,19 @@ TestLifecycle.settings = settings(
 # -- 2. every prefix of a recorded run ---------------------------------------------------------
 
 
+def assert_lifecycle_fold_agrees(where: str, events: list[Message]) -> None:
+    """What start-up lists a finished operation by (its lifecycle events alone) is the fold."""
+    full, light = fold(events), aggregate.fold_lifecycle(events)
+    for name in aggregate.LIFECYCLE_FIELDS:
+        assert getattr(light, name) == getattr(full, name), (where, name)
+    assert light.exists == full.exists, where
+
+
 def _assert_prefix_is_legal(stream: str, events: list[Message], k: int) -> None:
     state = fold(events[:k])
     walk = [c.to_state for c in state_changes(events[:k])]
     where = f"{stream}[:{k}]"
+    assert_lifecycle_fold_agrees(where, events[:k])
     assert state.history == walk, where
     assert lifecycle.first_illegal_step(state.history) is None, (
         f"{where}: {names_in_order(state.history)}"

@@ -86,7 +86,7 @@ async def _recover_and_finish(
                 created = [codec.decode(e) for e in events]
                 assert not any(isinstance(e, ev.OperationStateChanged) for e in created)
                 return None
-            op = app.get(name)
+            op = await app.loaded(name)  # its whole state: start-up takes a finished one at rest
             s = op.committed_state()
             assert s.state not in INTERRUPTED, S.Name(s.state)
             assert s.state != S.CANCELING

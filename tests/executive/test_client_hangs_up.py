@@ -1,0 +1,48 @@
+"""A client that hangs up (or whose deadline passes) mid-command loses only the answer."""
+
+from __future__ import annotations
+
+import threading
+
+import grpc
+import pytest
+from executive_pb.intrinsic.executive import executive_service_pb2 as pb
+from executive_pb.intrinsic.executive import run_metadata_pb2
+
+from executive.client import state_of
+from tests.conftest import Cell, tree, wait
+
+S = run_metadata_pb2.RunMetadata.State
+
+
+def test_a_start_whose_deadline_passes_mid_commit_still_runs_to_its_end(cell: Cell) -> None:
+    op = cell.client.create(tree(f"root {{ sequence {{ children {wait(0.01, 'quick')} }} }}"))
+    # Hold the next commit on the writer's thread after its batch was taken: the client's
+    # deadline passes while its StartOperation's events are on their way to the disk.
+    driver = cell.app.store._writer._driver
+    commit, entered, release = driver.commit_now, threading.Event(), threading.Event()
+
+    def held_commit(rows: list) -> None:  # type: ignore[type-arg]
+        entered.set()
+        assert release.wait(30)
+        commit(rows)
+
+    driver.commit_now = held_commit
+    try:
+        with pytest.raises(grpc.RpcError) as caught:
+            cell.client.stub.StartOperation(pb.StartOperationRequest(name=op.name), timeout=0.5)
+        assert caught.value.code() == grpc.StatusCode.DEADLINE_EXCEEDED
+        assert entered.is_set()
+    finally:
+        driver.commit_now = commit
+        release.set()
+
+    # The start committed, so it also took effect: the tree ran, and what the service shows
+    # is what the log holds (the next command is decided against the right version).
+    done = cell.client.wait_for(op.name, lambda o: o.done)
+    assert state_of(done) == S.SUCCEEDED
+    cell.client.reset(op.name)
+    shown = cell.client.get(op.name)
+    cell.restart()
+    assert cell.client.get(op.name) == shown
+    assert state_of(shown) == S.ACCEPTED
