@@ -16,6 +16,7 @@ module and computes valid hashes; that would need a secret (an HMAC key).
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import logging
 import os
@@ -24,9 +25,9 @@ from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
 
-from .chain import GENESIS, Head, link
+from .chain import GENESIS, HEADER, Head, link
 from .recorder import Recorder, StoredEvent
-from .schema import to_micros
+from .schema import from_micros, to_micros
 
 __all__ = [
     "Problem",
@@ -99,23 +100,40 @@ async def verify(
     def bad(seq: int, problem: Problem, detail: str) -> VerifyReport:
         return VerifyReport(False, head, checked, seq, problem, detail)
 
-    while True:
-        page = await store.read_all(after_seq=head.seq, limit=page_size)
-        for index, event in enumerate(page):
-            expected_seq = head.seq + 1
-            if event.seq != expected_seq:
+    # The hot loop works on the rows as stored and inlines chain.link: at a million events
+    # a StoredEvent and a datetime per event cost more than the digest.
+    sha256, pack, join = hashlib.sha256, HEADER.pack, b"".join
+    names: dict[str, bytes] = {}  # encoded names, once each
+    seq, last_hash = head
+    async for page in store.scan_rows(page_size=page_size):
+        for index, row in enumerate(page):
+            event_seq, stream, version, type_, data, micros, stored_hash = row
+            if event_seq != seq + 1:
+                head = Head(seq, last_hash)
                 return bad(
-                    expected_seq,
+                    seq + 1,
                     Problem.DELETED,
-                    f"event {expected_seq} is missing: the log goes from seq {head.seq} "
-                    f"to seq {event.seq}",
+                    f"event {seq + 1} is missing: the log goes from seq {seq} to seq {event_seq}",
                 )
-            version, previous_in_stream = streams.get(event.stream, (0, GENESIS))
-            if event.version != version + 1:
-                return await _version_gap(store, event, version + 1, bad)
-            if not _links(event, head.hash, previous_in_stream):
+            known, previous_in_stream = streams.get(stream, (0, GENESIS))
+            intact = type(data) is bytes and type(stored_hash) is bytes
+            if intact:
+                stream_bytes = names.get(stream) or names.setdefault(stream, stream.encode())
+                type_bytes = names.get(type_) or names.setdefault(type_, type_.encode())
+                header = pack(
+                    event_seq, version, micros, len(stream_bytes), len(type_bytes), len(data)
+                )
+                computed = sha256(
+                    join((last_hash, previous_in_stream, header, stream_bytes, type_bytes, data))
+                ).digest()
+            if version != known + 1 or not intact or computed != stored_hash:
+                # The slow path, once: say what is wrong from the events around it.
+                head = Head(seq, last_hash)
+                event = _stored(row)
+                if version != known + 1:
+                    return await _version_gap(store, event, known + 1, bad)
                 if index + 1 < len(page):
-                    following: StoredEvent | None = page[index + 1]
+                    following: StoredEvent | None = _stored(page[index + 1])
                 else:
                     following = next(iter(await store.read_all(after_seq=event.seq, limit=1)), None)
                 problem, why = _diagnose(event, following, head, streams, expect_head)
@@ -123,20 +141,20 @@ async def verify(
                 return bad(event.seq, problem, f"{where} {why}")
             if (
                 expect_head is not None
-                and event.seq == expect_head.seq
-                and event.hash != expect_head.hash
+                and event_seq == expect_head.seq
+                and stored_hash != expect_head.hash
             ):
+                head = Head(seq, last_hash)
                 return bad(
-                    event.seq,
+                    event_seq,
                     Problem.CHANGED,
-                    f"event {event.seq} links, but its hash differs from the remembered "
+                    f"event {event_seq} links, but its hash differs from the remembered "
                     f"head's: the log up to it was rewritten with recomputed hashes",
                 )
-            head = Head(event.seq, event.hash)
-            streams[event.stream] = (event.version, event.hash)
+            seq, last_hash = event_seq, stored_hash
+            streams[stream] = (version, stored_hash)
             checked += 1
-        if len(page) < page_size:
-            break
+    head = Head(seq, last_hash)
     if expect_head is not None and expect_head.seq > head.seq:
         return bad(
             head.seq + 1,
@@ -147,12 +165,19 @@ async def verify(
     return VerifyReport(True, head, checked)
 
 
+def _stored(row: tuple[int, str, int, str, bytes, int, bytes]) -> StoredEvent:
+    seq, stream, version, type_, data, micros, hash_ = row
+    return StoredEvent(seq, stream, version, type_, data, from_micros(micros), hash_)
+
+
 def _links(
     event: StoredEvent, previous: bytes, previous_in_stream: bytes, seq: int | None = None
 ) -> bool:
     """Whether ``event`` (placed at ``seq``, by default its own) links to the two hashes."""
-    if not isinstance(event.data, bytes) or not isinstance(event.hash, bytes):
-        return False  # A column's storage class was changed.
+    if not all(
+        isinstance(b, bytes) for b in (event.data, event.hash, previous, previous_in_stream)
+    ):
+        return False  # A column's storage class was changed (here or in a neighbour).
     computed = link(
         previous,
         previous_in_stream,

@@ -214,6 +214,14 @@ class Recorder(Protocol):
         """
         ...
 
+    def scan_rows(
+        self, *, after_seq: int = 0, page_size: int = 10_000
+    ) -> AsyncIterator[list[tuple[int, str, int, str, bytes, int, bytes]]]:
+        """:meth:`scan`, every event, as the rows are stored: ``(seq, stream, version, type,
+        data, recorded_at, hash)`` with ``recorded_at`` in integer microseconds since the
+        epoch (what the hash covers), for checking the chain (:func:`eventstore.verify`)."""
+        ...
+
     def subscribe(self, *, after_seq: int = 0) -> AsyncIterator[StoredEvent]:
         """Iterate over every committed event with ``seq > after_seq``, in seq order.
 

@@ -41,7 +41,7 @@ from .recorder import (
     StoredEvent,
 )
 from .schema import events, from_micros
-from .session import CoreWriteSession, WriteSessionFactory, head_query, to_head
+from .session import CoreWriteSession, Row, WriteSessionFactory, head_query, to_head
 from .subscriptions import SubscriptionHub
 from .writer import GroupCommitWriter, WriterStats
 
@@ -220,12 +220,35 @@ class SQLRecorder:
             StoreClosedError: The store is closed (also between pages).
             StorageError: The database failed a read.
         """
+        columns = (events.c.seq, events.c.stream, events.c.version, events.c.type, events.c.data)
+        async for page in self._scan(columns, after_seq, types, page_size):
+            yield page
+
+    async def scan_rows(
+        self, *, after_seq: int = 0, page_size: int = 10_000
+    ) -> AsyncIterator[list[Row]]:
+        """Yield the events after ``after_seq`` in pages of rows as stored; see
+        :meth:`Recorder.scan_rows`.
+
+        Raises:
+            StoreClosedError: The store is closed (also between pages).
+            StorageError: The database failed a read.
+        """
+        async for page in self._scan(tuple(events.c), after_seq, None, page_size):
+            yield page
+
+    async def _scan(
+        self,
+        columns: tuple[Any, ...],
+        after_seq: int,
+        types: Collection[str] | None,
+        page_size: int,
+    ) -> AsyncIterator[list[Any]]:
         if page_size < 1:
             raise ValueError("page_size must be >= 1")
         wanted = None if types is None else sorted(set(types))
         if wanted == []:
             return
-        columns = (events.c.seq, events.c.stream, events.c.version, events.c.type, events.c.data)
         while True:
             query = select(*columns).where(events.c.seq > after_seq)
             if wanted is not None:
@@ -299,9 +322,7 @@ class SQLRecorder:
     ) -> None:
         await self.close()
 
-    async def _fetch_page(
-        self, connection: AsyncConnection, query: Select[Any]
-    ) -> list[ScannedEvent]:
+    async def _fetch_page(self, connection: AsyncConnection, query: Select[Any]) -> list[Any]:
         """The rows of a :meth:`scan` page as tuples; backends may fetch them faster."""
         return [tuple(row) for row in await connection.execute(query)]  # type: ignore[misc]
 

@@ -45,7 +45,6 @@ from sqlalchemy.pool import ConnectionPoolEntry
 from ._sql import translate_errors
 from .chain import Head
 from .migrate import upgrade_to_head
-from .recorder import ScannedEvent
 from .session import (
     CoreWriteSession,
     Row,
@@ -191,9 +190,7 @@ class SQLiteRecorder(SQLRecorder):
         self.path = path
         self._read_pool_size = read_pool_size
 
-    async def _fetch_page(
-        self, connection: AsyncConnection, query: Select[Any]
-    ) -> list[ScannedEvent]:
+    async def _fetch_page(self, connection: AsyncConnection, query: Select[Any]) -> list[Any]:
         # Straight from the driver, one call on its connection's thread, the rows as the
         # sqlite3 module makes them: at a million events SQLAlchemy's Row per event costs
         # more than SQLite's own work.

@@ -101,6 +101,9 @@ async def test_an_untouched_log_verifies(store: SQLiteRecorder) -> None:
         ("type", "'t.forged'"),
         ("recorded_at", "recorded_at + 1"),
         ("hash", "zeroblob(32)"),
+        # The same bytes in another storage class: SQLite hands back text, not bytes.
+        ("data", "CAST(data AS TEXT)"),
+        ("hash", "hex(hash)"),
     ],
 )
 async def test_a_changed_event_is_found(
