@@ -45,20 +45,29 @@ def internal_status(exc: BaseException) -> status_pb2.Status:
 
 
 def translate_errors(
-    method: Callable[..., Awaitable[T]],
-) -> Callable[..., Awaitable[T]]:
-    """Wrap a servicer method so that errors reach the client as rich statuses."""
+    method: Callable[..., Awaitable[T]] | None = None, *, run_to_end: bool = True
+) -> Any:
+    """Wrap a servicer method so that errors reach the client as rich statuses.
+
+    Used bare, the method also runs to its end when its client goes away (see
+    `_run_to_end`); `@translate_errors(run_to_end=False)` is for a query that may wait
+    long (WaitOperation), which has nothing to finish once nobody listens.
+    """
+    if method is None:
+        return functools.partial(translate_errors, run_to_end=run_to_end)
+    name = method.__name__
 
     @functools.wraps(method)
     async def wrapper(self: Any, request: Any, context: grpc.aio.ServicerContext) -> T:
         try:
-            return await _run_to_end(method(self, request, context), method.__name__)
+            call = method(self, request, context)
+            return await (_run_to_end(call, name) if run_to_end else call)
         except ExecutiveError as exc:
             await context.abort_with_status(rpc_status.to_status(to_status(exc)))
         except (grpc.aio.AbortError, grpc.RpcError):
             raise
         except Exception as exc:
-            log.exception("unexpected error in %s", method.__name__)
+            log.exception("unexpected error in %s", name)
             await context.abort_with_status(rpc_status.to_status(internal_status(exc)))
         raise AssertionError("unreachable")
 

@@ -113,7 +113,7 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
         )
         return empty_pb2.Empty()
 
-    @translate_errors
+    @translate_errors(run_to_end=False)
     async def WaitOperation(
         self, request: operations_pb2.WaitOperationRequest, context: grpc.aio.ServicerContext
     ) -> operations_pb2.Operation:

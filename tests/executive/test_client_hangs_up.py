@@ -46,3 +46,29 @@ def test_a_start_whose_deadline_passes_mid_commit_still_runs_to_its_end(cell: Ce
     cell.restart()
     assert cell.client.get(op.name) == shown
     assert state_of(shown) == S.ACCEPTED
+
+
+def test_a_wait_whose_client_hangs_up_ends_with_it(cell: Cell) -> None:
+    import time
+
+    from google.longrunning import operations_pb2
+    from google.protobuf import duration_pb2
+
+    from executive.service import errors
+
+    op = cell.client.create(tree(f"root {{ sequence {{ children {wait(0.01, 'quick')} }} }}"))
+    request = operations_pb2.WaitOperationRequest(
+        name=op.name, timeout=duration_pb2.Duration(seconds=600)
+    )
+    waiting = cell.client.stub.WaitOperation.future(request)
+    time.sleep(0.5)
+    assert not waiting.done()  # an operation that never starts: the wait goes on
+    waiting.cancel()
+    # A query has nothing to finish: nothing of it stays running on the server once the
+    # cancellation has reached it (well within the 1.5 s watched here).
+    watched_until = time.monotonic() + 1.5
+    while time.monotonic() < watched_until:
+        assert not errors._unfinished
+        time.sleep(0.05)
+    # Whereas commands run to their end (the test above); the operation is unchanged.
+    assert state_of(cell.client.get(op.name)) == S.ACCEPTED
