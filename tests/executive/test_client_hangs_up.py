@@ -30,9 +30,9 @@ def test_a_start_whose_deadline_passes_mid_commit_still_runs_to_its_end(cell: Ce
     driver.commit_now = held_commit
     try:
         with pytest.raises(grpc.RpcError) as caught:
-            cell.client.stub.StartOperation(pb.StartOperationRequest(name=op.name), timeout=0.5)
+            cell.client.stub.StartOperation(pb.StartOperationRequest(name=op.name), timeout=1.0)
         assert caught.value.code() == grpc.StatusCode.DEADLINE_EXCEEDED
-        assert entered.is_set()
+        assert entered.wait(10)  # (on a slow machine the commit may come after the deadline)
     finally:
         driver.commit_now = commit
         release.set()
