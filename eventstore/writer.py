@@ -237,10 +237,27 @@ class GroupCommitWriter:
                 n_events += len(request.events)
         return batch
 
+    def _to_load(self, batch: list[Append]) -> list[str] | None:
+        # The streams of `batch` the caches do not know (once each), or None when nothing
+        # need be read. The writer is the only one: what it reads stays true until it writes.
+        streams = self._streams
+        missing = [r.stream for r in batch if r.stream not in streams]
+        if missing:
+            return list(dict.fromkeys(missing))
+        return [] if self._head is None else None
+
+    def _take_loaded(self, head: Head, found: dict[str, StreamHead]) -> None:
+        self._head = head
+        self._streams.update(found)
+
     def _take_caches(self, plan: Plan) -> None:
         # Only once the batch is durable.
-        self._head = plan.head
-        self._streams.update(plan.streams)
+        self._take_loaded(plan.head, plan.streams)
+
+    def _forget_caches(self) -> None:
+        # After a failure the database may hold other than we believe (another writer?).
+        self._head = None
+        self._streams.clear()
 
     def _answer(self, plan: Plan) -> None:
         # On the loop, once the batch is durable: count it, resolve every waiter,
@@ -262,8 +279,8 @@ class GroupCommitWriter:
             self._hub.publish([event for _, stored in plan.accepted for event in stored])
 
     @staticmethod
-    def _fail(batch: list[Append], error: EventStoreError) -> None:
-        for request in batch:
+    def _fail(requests: Sequence[Append | _Call], error: EventStoreError) -> None:
+        for request in requests:
             if not request.future.done():
                 request.future.set_exception(copy_error(error))
 
@@ -284,13 +301,10 @@ class GroupCommitWriter:
             error = StorageError(f"the writer failed: {exc!r}")
             self._loop.call_soon_threadsafe(self._strand, stranded, error, idle)
 
-    @staticmethod
     def _strand(
-        requests: list[Append | _Call], error: StorageError, idle: asyncio.Future[None] | None
+        self, requests: list[Append | _Call], error: StorageError, idle: asyncio.Future[None] | None
     ) -> None:
-        for request in requests:
-            if not request.future.done():
-                request.future.set_exception(copy_error(error))
+        self._fail(requests, error)
         if idle is not None:
             _resolve(idle)
 
@@ -319,21 +333,16 @@ class GroupCommitWriter:
     ) -> Callable[[], None]:
         # Returns what answers the batch, to be called on the loop.
         try:
-            streams = self._streams
-            missing = [r.stream for r in batch if r.stream not in streams]
-            if missing or self._head is None:
-                self._head, found = driver.load_now(list(dict.fromkeys(missing)))
-                streams.update(found)
-            plan = plan_batch(batch, self._head, streams)
+            if (to_load := self._to_load(batch)) is not None:
+                self._take_loaded(*driver.load_now(to_load))
+            assert self._head is not None
+            plan = plan_batch(batch, self._head, self._streams)
             if plan.rows:
                 driver.commit_now(plan.rows)
                 if self._on_commit is not None:
                     self._on_commit(plan.head)
         except Exception as exc:
-            # The database may hold other than we believe (another writer?): forget the
-            # caches. The session has rolled back what the batch began.
-            self._head = None
-            self._streams.clear()
+            self._forget_caches()  # The session has rolled back what the batch began.
             return partial(self._fail, batch, append_error(exc))
         self._take_caches(plan)
         return partial(self._answer, plan)
@@ -392,10 +401,8 @@ class GroupCommitWriter:
                     answered = True
         finally:
             # Only reached with requests left if the task failed or was cancelled.
-            while self._queue:
-                request = self._queue.popleft()
-                if not request.future.done():
-                    request.future.set_exception(StoreClosedError("the event store is closed"))
+            self._fail(list(self._queue), StoreClosedError("the event store is closed"))
+            self._queue.clear()
 
     async def _run_call(self, call: _Call) -> None:
         assert self._connection is not None
@@ -418,14 +425,10 @@ class GroupCommitWriter:
                 made = await self._make_session(self._connection)
                 assert not isinstance(made, DriverThreadSession)
                 session = self._session = made
-            streams = self._streams
-            missing = [r.stream for r in batch if r.stream not in streams]
-            if missing or self._head is None:
-                # The writer is the only one: what it reads stays true until it writes.
-                head, found = await session.load(list(dict.fromkeys(missing)))
-                self._head = head
-                streams.update(found)
-            plan = plan_batch(batch, self._head, streams)
+            if (to_load := self._to_load(batch)) is not None:
+                self._take_loaded(*await session.load(to_load))
+            assert self._head is not None
+            plan = plan_batch(batch, self._head, self._streams)
             if plan.rows:
                 on_commit = self._on_commit
                 after = None if on_commit is None else partial(on_commit, plan.head)
@@ -436,9 +439,7 @@ class GroupCommitWriter:
             return
         except BaseException:
             # Cancelled (the loop is shutting down): whether the batch committed is unknown.
-            for request in batch:
-                if not request.future.done():
-                    request.future.set_exception(StoreClosedError("the event store is closed"))
+            self._fail(batch, StoreClosedError("the event store is closed"))
             raise
         self._take_caches(plan)
         self._answer(plan)
@@ -447,8 +448,7 @@ class GroupCommitWriter:
         # The database may hold other than we believe (another writer?), and a failed
         # COMMIT can leave the driver connection mid-transaction: forget the caches and
         # replace the connection (SQLAlchemy reconnects on its next use).
-        self._head = None
-        self._streams.clear()
+        self._forget_caches()
         self._session = None
         if self._connection is not None:
             with contextlib.suppress(SQLAlchemyError):
