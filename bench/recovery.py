@@ -56,9 +56,8 @@ from eventstore import ANY_VERSION, NO_STREAM, NewEvent, open_sqlite, verify
 from executive import codec
 from executive.aggregate import fold, stream_name
 from executive.application import Executive, ExecutiveConfig
-from executive.operation import AT_REST_STREAM
+from executive.operation import AT_REST_STREAM, at_rest_summary
 from executive.runtime import ServeConfig, default_skills, start_executive
-from executive.views import run_metadata
 
 S = run_metadata_pb2.RunMetadata.State
 REPO = Path(__file__).resolve().parents[1]
@@ -175,18 +174,8 @@ class Cloner:
 
     def at_rest(self, name: str) -> NewEvent:
         """The summary the executive writes when such an operation finishes."""
-        state = fold(self.events)
-        summary = ev.OperationAtRest(
-            name=name,
-            version=len(self.events),
-            metadata=run_metadata(state),
-            error_code=state.error_code,
-            has_result=state.result is not None,
-        )
-        if state.error is not None:
-            summary.error.CopyFrom(state.error)
-        if state.result is not None:
-            summary.result.CopyFrom(state.result)
+        summary = at_rest_summary(fold(self.events))
+        summary.name = name
         return codec.encode(summary)
 
     def clone(self, name: str) -> list[NewEvent]:

@@ -35,7 +35,7 @@ from executive.errors import (
     PreconditionError,
 )
 from executive.lifecycle import TERMINAL
-from executive.operation import AT_REST_STREAM, Decide, Operation
+from executive.operation import AT_REST_STREAM, Decide, Operation, at_rest_summary, record_at_rest
 from executive.recovery import RecoveryPolicy
 from executive.snapshots import SnapshotBook
 from skills import SkillRegistry
@@ -54,7 +54,6 @@ OPERATION_PREFIX = "operation-"
 CLOSED_STREAM = "executive-closed"
 SCAN_THRESHOLD = 64  # more streams to read than this: one scan of the log instead of reads
 SCAN_PAGE = 10_000
-SUMMARY_BATCH = 1000  # at-rest summaries per append
 
 log = logging.getLogger("executive.application")
 
@@ -249,24 +248,15 @@ class Executive:
             pending = [op for op in self._operations.values() if op.needs_view]
             if len(pending) > SCAN_THRESHOLD:
                 states = await self._fold_streams([stream_name(op.name) for op in pending])
-                summaries: list[Message] = []
+                summaries: list[ev.OperationAtRest] = []
                 for op in pending:
                     taken = op.take_fold(states[stream_name(op.name)])
                     if taken and op.state.state in TERMINAL:
-                        summaries.append(op.at_rest_summary(op.metadata()))
-                await self._record_summaries(summaries)
+                        summaries.append(at_rest_summary(op.state, op.metadata()))
+                await record_at_rest(self.store, summaries)
             for op in pending:
                 await op.viewable()  # those not taken above (a command folded it meanwhile)
         return self.list()
-
-    async def _record_summaries(self, summaries: list[Message]) -> None:
-        """Best effort, as `Operation._record_at_rest`."""
-        try:
-            for start in range(0, len(summaries), SUMMARY_BATCH):
-                batch = codec.encode_all(summaries[start : start + SUMMARY_BATCH])
-                await self.store.append(AT_REST_STREAM, batch, ANY_VERSION)
-        except Exception:
-            log.exception("could not record operations at rest; start-up will fold them")
 
     async def loaded(self, name: str) -> Operation:
         """`get`, with the operation's whole state folded (blackboard, breakpoints)."""

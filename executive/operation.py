@@ -394,33 +394,7 @@ class Operation:
             self._changed.notify_all()
 
     async def _record_at_rest(self, metadata: run_metadata_pb2.RunMetadata | None = None) -> None:
-        """Best effort after the commit: a start-up that finds no summary (or an older one)
-        folds the stream when the view is needed, which is only slower."""
-        summary = self.at_rest_summary(metadata)
-        try:
-            await self._store.append(AT_REST_STREAM, codec.encode_all([summary]), ANY_VERSION)
-        except Exception:
-            log.exception("could not record %s at rest; start-up will fold it", self.name)
-
-    def at_rest_summary(
-        self, metadata: run_metadata_pb2.RunMetadata | None = None
-    ) -> ev.OperationAtRest:
-        """The summary of this (folded, finished) operation that start-up may take instead of
-        folding its stream, as long as the stream is still at its version; `metadata` is the
-        view of this state if the caller has it (else it is rendered)."""
-        s = self.state
-        summary = ev.OperationAtRest(
-            name=s.name,
-            version=s.version,
-            metadata=run_metadata(s) if metadata is None else metadata,
-            error_code=s.error_code,
-            has_result=s.result is not None,
-        )
-        if s.error is not None:
-            summary.error.CopyFrom(s.error)
-        if s.result is not None:
-            summary.result.CopyFrom(s.result)
-        return summary
+        await record_at_rest(self._store, [at_rest_summary(self.state, metadata)])
 
     async def _rebuild(self) -> None:
         self.state = fold(await operation_events(self._store, self.name))
@@ -581,3 +555,39 @@ class Operation:
         if options.HasField("execute_timeout"):
             return options.execute_timeout.ToTimedelta().total_seconds()
         return None
+
+
+SUMMARIES_PER_APPEND = 1000
+
+
+def at_rest_summary(
+    s: OperationState, metadata: run_metadata_pb2.RunMetadata | None = None
+) -> ev.OperationAtRest:
+    """The summary of a folded, finished operation that start-up may take instead of folding
+    its stream, as long as the stream is still at its version; `metadata` is the view of this
+    state if the caller has it (else it is rendered)."""
+    summary = ev.OperationAtRest(
+        name=s.name,
+        version=s.version,
+        metadata=run_metadata(s) if metadata is None else metadata,
+        error_code=s.error_code,
+        has_result=s.result is not None,
+    )
+    if s.error is not None:
+        summary.error.CopyFrom(s.error)
+    if s.result is not None:
+        summary.result.CopyFrom(s.result)
+    return summary
+
+
+async def record_at_rest(store: Recorder, summaries: Sequence[ev.OperationAtRest]) -> None:
+    """Best effort, after the operations' commits: a start-up that finds no summary (or an
+    older one) takes the operation from its lifecycle and folds it when it is first shown,
+    which is only slower."""
+    try:
+        for start in range(0, len(summaries), SUMMARIES_PER_APPEND):
+            batch = codec.encode_all(summaries[start : start + SUMMARIES_PER_APPEND])
+            await store.append(AT_REST_STREAM, batch, ANY_VERSION)
+    except Exception:
+        names = ", ".join(s.name for s in summaries[:3]) + (", ..." if len(summaries) > 3 else "")
+        log.exception("could not record %s at rest; start-up will fold them", names)
