@@ -128,9 +128,7 @@ class Operation:
     async def loaded(self) -> Operation:
         """This operation with its whole state folded (for commands and blackboard reads)."""
         if not self._folded:
-            async with self._lock:  # one fold, and no commit while it reads
-                if not self._folded:
-                    self._take(fold(await operation_events(self._store, self.name)))
+            await self._fold(record_summary=False)
         return self
 
     async def viewable(self) -> Operation:
@@ -138,12 +136,16 @@ class Operation:
         without a summary is folded now, and its summary recorded, so that the next start-up
         takes it at rest with its view."""
         if self.needs_view:
-            async with self._lock:
-                if not self._folded:
-                    self._take(fold(await operation_events(self._store, self.name)))
-                    if self.state.state in TERMINAL:
-                        await self._record_at_rest(self.metadata())
+            await self._fold(record_summary=True)
         return self
+
+    async def _fold(self, *, record_summary: bool) -> None:
+        async with self._lock:  # one fold, and no commit while it reads
+            if self._folded:
+                return
+            self._take(fold(await operation_events(self._store, self.name)))
+            if record_summary and self.state.state in TERMINAL:
+                await self._record_at_rest(self.metadata())
 
     def take_fold(self, state: OperationState) -> bool:
         """Take `state`, a fold of this operation's whole stream read elsewhere (a scan for

@@ -13,7 +13,7 @@ import asyncio
 import functools
 import logging
 from collections.abc import Awaitable, Callable
-from typing import Any, TypeVar
+from typing import Any, TypeVar, overload
 
 import grpc
 from google.protobuf import any_pb2
@@ -44,6 +44,13 @@ def internal_status(exc: BaseException) -> status_pb2.Status:
     return status_pb2.Status(code=code_pb2.INTERNAL, message=extended.title, details=[detail])
 
 
+Method = TypeVar("Method", bound=Callable[..., Awaitable[Any]])
+
+
+@overload
+def translate_errors(method: Method) -> Method: ...
+@overload
+def translate_errors(*, run_to_end: bool) -> Callable[[Method], Method]: ...
 def translate_errors(
     method: Callable[..., Awaitable[T]] | None = None, *, run_to_end: bool = True
 ) -> Any:
