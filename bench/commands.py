@@ -12,10 +12,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
-import socket
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -30,6 +27,8 @@ from grpc_health.v1 import health_pb2, health_pb2_grpc
 from rich.console import Console
 from rich.table import Table
 
+from bench.serve import ServeProcess
+
 TREE = text_format.Parse(
     'name: "bench" root { sequence { '
     'children { task { call_behavior { skill_id: "executive.noop" } } } '
@@ -37,12 +36,6 @@ TREE = text_format.Parse(
     "[type.googleapis.com/google.protobuf.Duration] { nanos: 200000000 } } } } } } }",
     behavior_tree_pb2.BehaviorTree(),
 )
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 async def _client(
@@ -69,35 +62,15 @@ def _pct(values: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, int(q * len(ordered)))] * 1000
 
 
-async def _wait_ready(address: str) -> None:
-    async with grpc.aio.insecure_channel(address) as channel:
-        await asyncio.wait_for(channel.channel_ready(), 30)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--clients", type=int, default=50)
     parser.add_argument("--gets", type=int, default=40)
     args = parser.parse_args()
-    address = f"127.0.0.1:{_free_port()}"
     with tempfile.TemporaryDirectory() as tmp:
-        server = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "executive.cli",
-                "serve",
-                "--db",
-                str(Path(tmp) / "b.db"),
-                "--listen",
-                address,
-                "--max-operations",
-                str(args.clients),
-            ],
-            stdout=subprocess.DEVNULL,
-        )
+        server = ServeProcess(Path(tmp) / "b.db", max_operations=args.clients)
+        address, _ = server.start()
         try:
-            asyncio.run(_wait_ready(address))
             starts: list[float] = []
             reads: list[float] = []
             health: list[float] = []
@@ -113,7 +86,6 @@ def main() -> None:
             asyncio.run(everyone())
         finally:
             server.terminate()
-            server.wait(timeout=30)
     table = Table(title=f"gRPC latency, {args.clients} concurrent clients (ms)")
     for col in ("call", "n", "p50", "p99", "p50 / health p50"):
         table.add_column(col, justify="right")

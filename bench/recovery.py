@@ -25,14 +25,9 @@ from __future__ import annotations
 import argparse
 import asyncio
 import math
-import os
-import re
 import shutil
-import signal
 import sqlite3
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
 import uuid
@@ -52,6 +47,7 @@ from google.protobuf.message import Message
 from rich.console import Console
 from rich.table import Table
 
+from bench.serve import ServeProcess
 from eventstore import ANY_VERSION, NO_STREAM, NewEvent, open_sqlite, verify
 from executive import codec
 from executive.aggregate import fold, stream_name
@@ -60,7 +56,6 @@ from executive.operation import AT_REST_STREAM, at_rest_summary
 from executive.runtime import ServeConfig, default_skills, start_executive
 
 S = run_metadata_pb2.RunMetadata.State
-REPO = Path(__file__).resolve().parents[1]
 BATCH = 500  # appends in flight at once while writing the log (group commit batches them)
 
 
@@ -294,51 +289,6 @@ async def executive_start(db: Path, max_operations: int) -> tuple[float, float, 
 # --- kill -> RUNNING ------------------------------------------------------------------------
 
 
-class Serve:
-    def __init__(self, db: Path, max_operations: int) -> None:
-        self.db = db
-        self.max_operations = max_operations
-        self.proc: subprocess.Popen[str] | None = None
-
-    def start(self) -> tuple[str, float]:
-        """Spawn `executive serve`; (address, seconds until it serves)."""
-        began = time.perf_counter()
-        self.proc = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "executive.cli",
-                "serve",
-                "--db",
-                str(self.db),
-                "--listen",
-                "127.0.0.1:0",
-                "--max-operations",
-                str(self.max_operations),
-            ],
-            cwd=REPO,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.DEVNULL,
-            text=True,
-        )
-        assert self.proc.stdout is not None
-        for line in self.proc.stdout:
-            if match := re.search(r"serving on (\S+)", line):
-                return match.group(1), time.perf_counter() - began
-        raise RuntimeError(f"executive serve exited ({self.proc.wait()}) before serving")
-
-    def kill(self) -> float:
-        """SIGKILL; the moment it was sent (perf_counter)."""
-        assert self.proc is not None
-        moment = time.perf_counter()
-        os.kill(self.proc.pid, signal.SIGKILL)
-        self.proc.wait()
-        assert self.proc.stdout is not None
-        self.proc.stdout.close()
-        self.proc = None
-        return moment
-
-
 def _state(stub: pb_grpc.ExecutiveServiceStub, name: str) -> int:
     op = stub.GetOperation(operations_pb2.GetOperationRequest(name=name))
     md = run_metadata_pb2.RunMetadata()
@@ -356,7 +306,7 @@ def _until(stub: pb_grpc.ExecutiveServiceStub, name: str, state: int) -> None:
 
 def kill_to_running(db: Path, name: str, max_operations: int) -> tuple[float, float, float]:
     """(kill -> serving, serving -> RUNNING after ResumeOperation, kill -> RUNNING) seconds."""
-    server = Serve(db, max_operations)
+    server = ServeProcess(db, max_operations)
     address, _ = server.start()
     with grpc.insecure_channel(address) as channel:
         stub = pb_grpc.ExecutiveServiceStub(channel)
