@@ -27,7 +27,6 @@ from pathlib import Path
 
 from .chain import GENESIS, HEADER, Head, link
 from .recorder import Recorder, StoredEvent
-from .schema import from_micros, to_micros
 
 __all__ = [
     "Problem",
@@ -116,7 +115,14 @@ async def verify(
                     f"event {seq + 1} is missing: the log goes from seq {seq} to seq {event_seq}",
                 )
             known, previous_in_stream = streams.get(stream, (0, GENESIS))
-            intact = type(data) is bytes and type(stored_hash) is bytes
+            # A column whose storage class was changed cannot be hashed (nor be original).
+            intact = (
+                type(data) is bytes
+                and type(stored_hash) is bytes
+                and type(micros) is int
+                and type(stream) is str
+                and type(type_) is str
+            )
             if intact:
                 stream_bytes = names.get(stream) or names.setdefault(stream, stream.encode())
                 type_bytes = names.get(type_) or names.setdefault(type_, type_.encode())
@@ -129,11 +135,11 @@ async def verify(
             if version != known + 1 or not intact or computed != stored_hash:
                 # The slow path, once: say what is wrong from the events around it.
                 head = Head(seq, last_hash)
-                event = _stored(row)
-                if version != known + 1:
+                event = StoredEvent._make(row)
+                if intact and version != known + 1:
                     return await _version_gap(store, event, known + 1, bad)
                 if index + 1 < len(page):
-                    following: StoredEvent | None = _stored(page[index + 1])
+                    following: StoredEvent | None = StoredEvent._make(page[index + 1])
                 else:
                     following = next(iter(await store.read_all(after_seq=event.seq, limit=1)), None)
                 problem, why = _diagnose(event, following, head, streams, expect_head)
@@ -165,17 +171,15 @@ async def verify(
     return VerifyReport(True, head, checked)
 
 
-def _stored(row: tuple[int, str, int, str, bytes, int, bytes]) -> StoredEvent:
-    seq, stream, version, type_, data, micros, hash_ = row
-    return StoredEvent(seq, stream, version, type_, data, from_micros(micros), hash_)
-
-
 def _links(
     event: StoredEvent, previous: bytes, previous_in_stream: bytes, seq: int | None = None
 ) -> bool:
     """Whether ``event`` (placed at ``seq``, by default its own) links to the two hashes."""
-    if not all(
-        isinstance(b, bytes) for b in (event.data, event.hash, previous, previous_in_stream)
+    if not (
+        all(isinstance(b, bytes) for b in (event.data, event.hash, previous, previous_in_stream))
+        and type(event.recorded_at_us) is int
+        and isinstance(event.stream, str)
+        and isinstance(event.type, str)
     ):
         return False  # A column's storage class was changed (here or in a neighbour).
     computed = link(
@@ -185,7 +189,7 @@ def _links(
         event.stream.encode(),
         event.version,
         event.type.encode(),
-        to_micros(event.recorded_at),
+        event.recorded_at_us,
         event.data,
     )
     return computed == event.hash

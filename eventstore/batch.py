@@ -26,8 +26,7 @@ from .recorder import (
     StorageError,
     StoredEvent,
 )
-from .schema import from_micros
-from .session import Row, StreamHead
+from .session import StreamHead
 
 __all__ = ["Append", "Plan", "append_error", "plan_batch"]
 
@@ -50,7 +49,7 @@ class Plan:
 
     accepted: list[tuple[Append, list[StoredEvent]]]
     rejected: list[tuple[Append, ConcurrencyError | ValueError]]
-    rows: list[Row]
+    rows: list[StoredEvent]  # Every accepted event, in seq order.
     head: Head
     streams: dict[str, StreamHead]
 
@@ -64,11 +63,11 @@ def plan_batch(batch: list[Append], head: Head, streams: dict[str, StreamHead]) 
     """
     seq, last_hash = head
     micros = time.time_ns() // 1000
-    recorded_at = from_micros(micros)
     in_batch: dict[str, StreamHead] = {}
     accepted: list[tuple[Append, list[StoredEvent]]] = []
     rejected: list[tuple[Append, ConcurrencyError | ValueError]] = []
-    rows: list[Row] = []
+    # The stored events are the rows: one tuple per event, inserted and answered with.
+    rows: list[StoredEvent] = []
     add_row = rows.append
     new_stored = tuple.__new__  # StoredEvent's own __new__ without its keyword handling.
     sha256, pack, join = hashlib.sha256, HEADER.pack, b"".join
@@ -79,8 +78,7 @@ def plan_batch(batch: list[Append], head: Head, streams: dict[str, StreamHead]) 
         if expected != ANY_VERSION and expected != version:
             rejected.append((request, ConcurrencyError(stream, expected, version)))
             continue
-        before = seq, last_hash, len(rows)
-        stored: list[StoredEvent] = []
+        before, n_rows = (seq, last_hash), len(rows)
         try:
             stream_bytes = stream.encode()
             n_stream = len(stream_bytes)
@@ -93,21 +91,18 @@ def plan_batch(batch: list[Append], head: Head, streams: dict[str, StreamHead]) 
                 stream_hash = last_hash = sha256(
                     join((last_hash, stream_hash, header, stream_bytes, type_bytes, data))
                 ).digest()
-                add_row((seq, stream, version, type_, data, micros, last_hash))
-                stored.append(
-                    new_stored(
-                        StoredEvent, (seq, stream, version, type_, data, recorded_at, last_hash)
-                    )
+                add_row(
+                    new_stored(StoredEvent, (seq, stream, version, type_, data, micros, last_hash))
                 )
         except UnicodeEncodeError as exc:
             # A lone surrogate: SQLite could not store the name either.
-            seq, last_hash, n_rows = before
+            seq, last_hash = before
             del rows[n_rows:]
             rejected.append(
                 (request, ValueError(f"stream or event type is not valid Unicode: {exc}"))
             )
             continue
-        accepted.append((request, stored))
+        accepted.append((request, rows[n_rows:]))
         in_batch[stream] = (version, stream_hash)
     return Plan(accepted, rejected, rows, Head(seq, last_hash), in_batch)
 

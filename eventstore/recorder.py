@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from datetime import datetime
 from typing import Final, NamedTuple, Protocol, TypeAlias, runtime_checkable
 
+from .timestamps import from_micros
+
 __all__ = [
     "ANY_VERSION",
     "NO_STREAM",
@@ -55,7 +57,9 @@ class StoredEvent(NamedTuple):
     """An event as committed to the log.
 
     A named tuple rather than a frozen dataclass: the writer creates one per event at
-    group-commit rates, and a tuple is created several times faster.
+    group-commit rates, and a tuple is created several times faster. Its fields are the
+    stored row's columns, in their order, so the writer inserts the very tuples it
+    answers with, and a read makes each event of its row as it is.
 
     Attributes:
         seq: Global sequence number: gap-free, starting at 1, in commit order.
@@ -63,7 +67,8 @@ class StoredEvent(NamedTuple):
         version: 1-based position of the event within its stream.
         type: The payload's type name.
         data: The opaque payload.
-        recorded_at: When the event was committed (timezone-aware, UTC).
+        recorded_at_us: When the event was committed, in integer microseconds since the
+            Unix epoch (what the hash covers); :attr:`recorded_at` as a datetime.
         hash: SHA-256 linking the event to the previous one in the log and to the
             previous one of its stream (:mod:`eventstore.chain`).
     """
@@ -73,8 +78,13 @@ class StoredEvent(NamedTuple):
     version: int
     type: str
     data: bytes
-    recorded_at: datetime
+    recorded_at_us: int
     hash: bytes
+
+    @property
+    def recorded_at(self) -> datetime:
+        """When the event was committed (timezone-aware, UTC)."""
+        return from_micros(self.recorded_at_us)
 
 
 ScannedEvent: TypeAlias = tuple[int, str, int, str, bytes]

@@ -4,13 +4,11 @@ The tables here describe the schema at the head migration; the schema itself is 
 and upgraded only by the Alembic migrations in the top-level ``migrations`` package (a
 test checks that the two agree).
 
-``recorded_at`` is stored as integer microseconds since the Unix epoch (UTC): exact,
-cheap to write in bulk, and portable between SQLite and PostgreSQL (``BIGINT``).
+``recorded_at`` is stored as integer microseconds since the Unix epoch (UTC); see
+:mod:`eventstore.timestamps`.
 """
 
 from __future__ import annotations
-
-from datetime import UTC, datetime, timedelta
 
 from sqlalchemy import (
     BigInteger,
@@ -23,7 +21,7 @@ from sqlalchemy import (
     UniqueConstraint,
 )
 
-__all__ = ["events", "from_micros", "metadata", "to_micros"]
+__all__ = ["events", "metadata"]
 
 # Deterministic constraint names so migrations can refer to them on every backend.
 metadata = MetaData(
@@ -53,31 +51,3 @@ events = Table(
     # only cost one more B-tree write per event.
     UniqueConstraint("stream", "version"),
 )
-
-_EPOCH = datetime(1970, 1, 1, tzinfo=UTC)
-
-
-def to_micros(moment: datetime) -> int:
-    """Encode a timezone-aware datetime as integer microseconds since the epoch.
-
-    Args:
-        moment: A timezone-aware datetime.
-
-    Returns:
-        Microseconds since 1970-01-01T00:00:00Z.
-    """
-    # Integer arithmetic on the timedelta keeps the value exact (no float rounding).
-    delta = moment - _EPOCH
-    return (delta.days * 86_400 + delta.seconds) * 1_000_000 + delta.microseconds
-
-
-def from_micros(micros: int) -> datetime:
-    """Decode integer microseconds since the epoch into a UTC datetime.
-
-    Args:
-        micros: Microseconds since 1970-01-01T00:00:00Z.
-
-    Returns:
-        The moment as a timezone-aware datetime in UTC.
-    """
-    return _EPOCH + timedelta(microseconds=micros)

@@ -65,7 +65,7 @@ class WriteSession(Protocol):
         """
         ...
 
-    async def commit(self, rows: list[Row], after_commit: AfterCommit | None) -> None:
+    async def commit(self, rows: Sequence[Row], after_commit: AfterCommit | None) -> None:
         """Insert ``rows`` (in seq order) and commit, all or nothing; then call
         ``after_commit`` off the event loop.
 
@@ -97,7 +97,7 @@ class DriverThreadSession(Protocol):
         """:meth:`WriteSession.load`, on the connection's thread."""
         ...
 
-    def commit_now(self, rows: list[Row]) -> None:
+    def commit_now(self, rows: Sequence[Row]) -> None:
         """Insert ``rows`` and commit, all or nothing, on the connection's thread.
 
         Raises:
@@ -182,10 +182,13 @@ class CoreWriteSession:
             }
         return head, found
 
-    async def commit(self, rows: list[Row], after_commit: AfterCommit | None) -> None:
+    async def commit(self, rows: Sequence[Row], after_commit: AfterCommit | None) -> None:
         connection = self._connection
+        # A list, which SQLAlchemy takes as many parameter sets (a tuple would be one).
         parameters: list[Any] = (
-            rows if self._positional else [dict(zip(ROW_KEYS, row, strict=True)) for row in rows]
+            list(rows)
+            if self._positional
+            else [dict(zip(ROW_KEYS, row, strict=True)) for row in rows]
         )
         async with connection.begin():
             await connection.exec_driver_sql(self._insert_sql, parameters)

@@ -40,7 +40,7 @@ from .recorder import (
     StoreClosedError,
     StoredEvent,
 )
-from .schema import events, from_micros
+from .schema import events
 from .session import CoreWriteSession, Row, WriteSessionFactory, head_query, to_head
 from .subscriptions import SubscriptionHub
 from .writer import GroupCommitWriter, WriterStats
@@ -350,11 +350,10 @@ class SQLRecorder:
         return (await self._read(query))[0][0]
 
     async def _read_events(self, query: Select[Any]) -> list[StoredEvent]:
-        new = tuple.__new__  # StoredEvent's own __new__ without its keyword handling.
-        return [
-            new(StoredEvent, (seq, stream, version, type_, data, from_micros(at), hash_))
-            for seq, stream, version, type_, data, at, hash_ in await self._read(query)
-        ]
+        # The columns are StoredEvent's fields in order; tuple.__new__ is StoredEvent's
+        # own without its keyword handling.
+        new = tuple.__new__
+        return [new(StoredEvent, row) for row in await self._read(query)]
 
     async def _read_for_subscription(self, after_seq: int, limit: int) -> list[StoredEvent]:
         # A subscription that reads while the store closes just ends (it sees the

@@ -150,10 +150,13 @@ class _DriverThreadSession:
             raise DBAPIError.instance(head_sql, None, exc, sqlite3.Error) from exc
         return head, found
 
-    def commit_now(self, rows: list[Row]) -> None:
+    def commit_now(self, rows: Sequence[Row]) -> None:
         db: sqlite3.Connection = self._driver._conn
         try:
-            db.executemany(self._insert_sql, rows)  # The driver BEGINs before it.
+            # The driver BEGINs before it. Plain tuples: sqlite3 binds a tuple subclass
+            # (StoredEvent) through the generic sequence protocol, which costs more per
+            # row than copying it.
+            db.executemany(self._insert_sql, map(tuple, rows))
             db.commit()
         except sqlite3.Error as exc:
             # A failed row leaves the earlier ones in the open transaction.

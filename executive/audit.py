@@ -9,7 +9,6 @@ from __future__ import annotations
 import contextlib
 from collections.abc import AsyncIterator, Collection
 from dataclasses import dataclass
-from datetime import UTC
 
 from executive_pb.executive.v1 import audit_pb2
 from google.protobuf import any_pb2, timestamp_pb2
@@ -38,7 +37,7 @@ def logged_event(record: StoredEvent) -> LoggedEvent:
     except codec.UnknownEventTypeError:
         full_name = record.type  # still delivered: the log is what it is
     recorded_at = timestamp_pb2.Timestamp()
-    recorded_at.FromDatetime(record.recorded_at)
+    recorded_at.FromMicroseconds(record.recorded_at_us)
     return LoggedEvent(
         seq=record.seq,
         stream=record.stream,
@@ -58,7 +57,7 @@ def stored_event(event: LoggedEvent) -> StoredEvent:
         version=event.version,
         type=event.type,
         data=event.data.value,
-        recorded_at=event.recorded_at.ToDatetime(tzinfo=UTC),
+        recorded_at_us=event.recorded_at.ToMicroseconds(),
         hash=event.hash,
     )
 

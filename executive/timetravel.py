@@ -79,7 +79,7 @@ def run_at(m: Moment) -> audit_pb2.RunAt:
                     key=key, scope=scope, value=value, operation_name=m.name
                 )
             )
-    out.recorded_at.FromDatetime(m.records[-1].recorded_at)
+    out.recorded_at.FromMicroseconds(m.records[-1].recorded_at_us)
     return out
 
 

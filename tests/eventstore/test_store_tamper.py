@@ -104,6 +104,9 @@ async def test_an_untouched_log_verifies(store: SQLiteRecorder) -> None:
         # The same bytes in another storage class: SQLite hands back text, not bytes.
         ("data", "CAST(data AS TEXT)"),
         ("hash", "hex(hash)"),
+        ("recorded_at", "'yesterday'"),  # Not a number: the column keeps it as text.
+        ("type", "CAST(type AS BLOB)"),
+        ("stream", "CAST(stream AS BLOB)"),
     ],
 )
 async def test_a_changed_event_is_found(

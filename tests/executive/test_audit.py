@@ -126,8 +126,11 @@ def test_time_travel_shows_exactly_what_get_operation_showed_then(cell: Cell) ->
         assert blackboard_of(then.blackboard) == values, f"at seq {seq}"
     # The blackboard grows over time: at the first sample 'b' is not there yet, at the end it is.
     first, last = samples[0][0], samples[-1][0]
-    keys = lambda seq: {v.key for v in audit(cell).GetRunAt(  # noqa: E731
-        pb.GetRunAtRequest(name=op.name, seq=seq)).blackboard}
+
+    def keys(seq: int) -> set[str]:
+        at = audit(cell).GetRunAt(pb.GetRunAtRequest(name=op.name, seq=seq))
+        return {v.key for v in at.blackboard}
+
     assert "b" not in keys(first) and {"a", "b"} <= keys(last)
     # seq 0 is the log head.
     latest = audit(cell).GetRunAt(pb.GetRunAtRequest(name=op.name))
@@ -172,9 +175,9 @@ def test_stream_delivers_every_event_once_across_reconnects_and_concurrent_write
     cell = Cell(tmp_path / "executive.db", max_operations=3)
     try:
         stub = audit(cell)
-        many_steps = "root { sequence { " + " ".join(
-            f"children {wait(0.002)}" for _ in range(15)
-        ) + " } }"
+        many_steps = (
+            "root { sequence { " + " ".join(f"children {wait(0.002)}" for _ in range(15)) + " } }"
+        )
         first = cell.client.create(tree(many_steps))  # a backlog before anyone listens
 
         # One subscriber stays connected throughout: backlog, then live.
@@ -248,7 +251,9 @@ def test_stream_filters_by_stream_and_prefix(cell: Cell) -> None:
     everything = list(_stream(stub))
     # The executive's own streams: refused commands, and the summary of the finished run.
     assert {e.stream for e in everything} == {
-        stream_name(op.name), "executive", "executive-at-rest"
+        stream_name(op.name),
+        "executive",
+        "executive-at-rest",
     }
     assert list(_stream(stub, stream_prefix="operation-")) == mine
     later = list(_stream(stub, from_seq=mine[-3].seq, streams=[stream_name(op.name)]))
@@ -264,9 +269,7 @@ def test_list_runs_includes_deleted_runs_with_who_started_them_and_filters_and_p
     stub = audit(cell)
     alice = [("x-operator", "alice")]
     a = cell.client.create(tree(RICH_TREE))
-    cell.client.stub.StartOperation(
-        pb_start(a.name), metadata=alice
-    )
+    cell.client.stub.StartOperation(pb_start(a.name), metadata=alice)
     cell.client.wait_stopped(a.name)
     cell.client.delete(a.name)
     b = run_to_end(cell, f'name: "doomed" root {fail("it had to")}')
@@ -277,7 +280,12 @@ def test_list_runs_includes_deleted_runs_with_who_started_them_and_filters_and_p
     assert [r.name for r in runs] == [a.name, b.name, c.name]
     ra, rb, rc = runs
     assert (ra.state, ra.deleted, rb.state, rb.deleted, rc.state, rc.deleted) == (
-        S.SUCCEEDED, True, S.FAILED, True, S.ACCEPTED, False,
+        S.SUCCEEDED,
+        True,
+        S.FAILED,
+        True,
+        S.ACCEPTED,
+        False,
     )
     assert ra.started_by.metadata["x-operator"] == "alice"
     assert "x-operator" not in rb.started_by.metadata and rb.started_by.peer.startswith("ipv4:")
@@ -432,30 +440,58 @@ def test_bad_input_gets_the_right_code_and_says_what_is_wrong(cell: Cell) -> Non
     INVALID, PRECONDITION = grpc.StatusCode.INVALID_ARGUMENT, grpc.StatusCode.FAILED_PRECONDITION
     fails(stub.GetRunAt, pb.GetRunAtRequest(name="nope", seq=1), NOT_FOUND, "'nope'")
     fails(stub.GetRunAt, pb.GetRunAtRequest(name=""), NOT_FOUND, "name is empty")
-    fails(stub.GetRunAt, pb.GetRunAtRequest(name=op.name, seq=top + 5), OUT_OF_RANGE,
-          f"seq {top + 5}", f"head {top}")
+    fails(
+        stub.GetRunAt,
+        pb.GetRunAtRequest(name=op.name, seq=top + 5),
+        OUT_OF_RANGE,
+        f"seq {top + 5}",
+        f"head {top}",
+    )
     fails(stub.GetRunAt, pb.GetRunAtRequest(name=op.name, seq=-1), INVALID, "seq", "-1")
-    fails(stub.StreamEvents, pb.StreamEventsRequest(from_seq=top + 2), OUT_OF_RANGE,
-          f"from_seq {top + 2}", f"head {top}")
+    fails(
+        stub.StreamEvents,
+        pb.StreamEventsRequest(from_seq=top + 2),
+        OUT_OF_RANGE,
+        f"from_seq {top + 2}",
+        f"head {top}",
+    )
     fails(stub.StreamEvents, pb.StreamEventsRequest(from_seq=-3), INVALID, "from_seq")
-    fails(stub.ListRuns, pb.ListRunsRequest(page_token="garbage"), INVALID, "page_token",
-          "garbage")
+    fails(stub.ListRuns, pb.ListRunsRequest(page_token="garbage"), INVALID, "page_token", "garbage")
     fails(stub.ListRuns, pb.ListRunsRequest(page_size=-1), INVALID, "page_size")
-    fails(stub.ListRuns, pb.ListRunsRequest(since=ts(2_000), until=ts(1_000)), INVALID,
-          "since")
+    fails(stub.ListRuns, pb.ListRunsRequest(since=ts(2_000), until=ts(1_000)), INVALID, "since")
     fails(stub.ForkRun, pb.ForkRunRequest(name="nope", seq=1), NOT_FOUND, "'nope'")
-    fails(stub.ForkRun, pb.ForkRunRequest(name=op.name, seq=top), PRECONDITION, "SUCCEEDED",
-          f"seq {top}")
-    middle = next(r.seq for r in log_records(cell.db, stream_name(op.name))
-                  if r.type == "SkillCallStarted")
-    fails(stub.ForkRun, pb.ForkRunRequest(name=op.name, seq=middle), PRECONDITION,
-          "at most 1 operation", op.name)  # the original still exists: no room
+    fails(
+        stub.ForkRun,
+        pb.ForkRunRequest(name=op.name, seq=top),
+        PRECONDITION,
+        "SUCCEEDED",
+        f"seq {top}",
+    )
+    middle = next(
+        r.seq for r in log_records(cell.db, stream_name(op.name)) if r.type == "SkillCallStarted"
+    )
+    fails(
+        stub.ForkRun,
+        pb.ForkRunRequest(name=op.name, seq=middle),
+        PRECONDITION,
+        "at most 1 operation",
+        op.name,
+    )  # the original still exists: no room
     other = cell_with_second_run(cell)
     token = list_runs_token(stub)
-    fails(stub.ListRuns, pb.ListRunsRequest(page_token=token, states=[S.FAILED]), INVALID,
-          "page_token", "different filter")
-    fails(stub.GetRunAt, pb.GetRunAtRequest(name=other, seq=first), OUT_OF_RANGE,
-          f"run {other} begins at seq")
+    fails(
+        stub.ListRuns,
+        pb.ListRunsRequest(page_token=token, states=[S.FAILED]),
+        INVALID,
+        "page_token",
+        "different filter",
+    )
+    fails(
+        stub.GetRunAt,
+        pb.GetRunAtRequest(name=other, seq=first),
+        OUT_OF_RANGE,
+        f"run {other} begins at seq",
+    )
 
     # Refused forks are in the log, with who asked and why.
     refused = [

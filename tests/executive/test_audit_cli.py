@@ -33,7 +33,10 @@ ENV = {**os.environ, "COLUMNS": "250"}  # wide enough that no table cell wraps
 def executive(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-m", "executive.cli", *args],
-        capture_output=True, text=True, timeout=120, env=ENV,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=ENV,
     )
 
 
@@ -77,14 +80,17 @@ def test_runs_log_show_replay_and_export_read_the_log(cell: Cell) -> None:
     assert "accepted" in line_of(shown, "StartOperation")
     failed = [x for x in shown.splitlines() if "node RUNNING → FAILED" in x]
     assert [("doomed #" in x, "retry #" in x, "boom" in x) for x in failed] == [
-        (True, False, True), (True, False, True), (False, True, True)  # two tries, then retry
+        (True, False, True),
+        (True, False, True),
+        (False, True, True),  # two tries, then retry
     ]
     assert "SUCCEEDED" in line_of(shown, "operation RUNNING → SUCCEEDED")
     assert len(re.findall(r"call executive\.wait", shown)) == 2  # the loop ran twice
 
     # Right after the first log task finished: it SUCCEEDED, the rest had not run yet.
     first_done = next(
-        r.seq for r in records
+        r.seq
+        for r in records
         if r.type == "NodeStateChanged" and codec.decode(r).to_state == NODE_SUCCEEDED
     )
     then = ok("replay", name, "--at", str(first_done), *server)
@@ -165,9 +171,22 @@ def test_verify_names_the_first_bad_seq(cell: Cell) -> None:
 def test_log_tail_follows_new_events_as_they_commit(cell: Cell) -> None:
     op = cell.client.create(tree(RICH_TREE))
     tail = subprocess.Popen(
-        [sys.executable, "-m", "executive.cli", "log", "tail", "-f", "-n", "1",
-         "--server", cell.embedded.address],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
+        [
+            sys.executable,
+            "-m",
+            "executive.cli",
+            "log",
+            "tail",
+            "-f",
+            "-n",
+            "1",
+            "--server",
+            cell.embedded.address,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=ENV,
     )
     lines: queue.Queue[str] = queue.Queue()
     reader = threading.Thread(target=lambda: [lines.put(x) for x in tail.stdout], daemon=True)  # type: ignore[union-attr]
@@ -184,7 +203,7 @@ def test_log_tail_follows_new_events_as_they_commit(cell: Cell) -> None:
         assert seqs == list(range(seqs[0], seqs[0] + len(seqs)))  # every event, once, in order
         # The terminal transition is the run's last event; only the executive's summary of the
         # finished run (stream executive-at-rest) may follow it.
-        after = log_records(cell.db)[seqs[-1]:]
+        after = log_records(cell.db)[seqs[-1] :]
         assert {r.stream for r in after} <= {"executive-at-rest"}
     finally:
         tail.terminate()
@@ -206,7 +225,10 @@ def test_log_tail_follows_across_a_server_restart_without_gaps_or_repeats(tmp_pa
     server = EmbeddedExecutive(config).start()
     tail = subprocess.Popen(
         [sys.executable, "-m", "executive.cli", "log", "tail", "-f", "--server", address],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=ENV,
     )
     lines: queue.Queue[str] = queue.Queue()
     threading.Thread(target=lambda: [lines.put(x) for x in tail.stdout], daemon=True).start()  # type: ignore[union-attr]
