@@ -236,9 +236,16 @@ class Recorder(Protocol):
         """Iterate over every committed event with ``seq > after_seq``, in seq order.
 
         First the backlog from the table, then live events as they commit; no event is
-        skipped or repeated. The iteration ends when the store closes. Close the
-        iterator (``contextlib.aclosing``) when leaving it early.
+        skipped or repeated. The iteration ends when the store closes (or
+        :meth:`end_subscriptions` ends it). Close the iterator (``contextlib.aclosing``)
+        when leaving it early.
         """
+        ...
+
+    def end_subscriptions(self) -> None:
+        """End every open subscription after what it has yielded, as closing would;
+        later subscriptions work as usual. For a server that stops: its live streams
+        end while the store still serves the calls that are finishing."""
         ...
 
     async def stream_version(self, stream: str) -> int:

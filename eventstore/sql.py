@@ -271,6 +271,10 @@ class SQLRecorder:
         async for event in self._hub.subscribe(after_seq):
             yield event
 
+    def end_subscriptions(self) -> None:
+        """End every open subscription; see :meth:`Recorder.end_subscriptions`."""
+        self._hub.end_open()
+
     async def stream_version(self, stream: str) -> int:
         """Return the stream's version (0 if it does not exist)."""
         query = select(func.coalesce(func.max(events.c.version), 0)).where(

@@ -20,6 +20,7 @@ from executive.application import Executive, ExecutiveConfig
 from executive.recovery import RecoveryPolicy
 from executive.service.errors import wait_for_unfinished
 from executive.service.server import build_server
+from executive.service.stopping import Stopping
 from skills import SkillRegistry, builtin_skills
 
 if TYPE_CHECKING:
@@ -82,8 +83,10 @@ class RunningExecutive:
     server: grpc.aio.Server
     port: int
     address: str
+    stopping: Stopping
 
     async def stop(self, grace: float = 1.0) -> None:
+        await self.stopping.begin()
         await self.server.stop(grace)
         with contextlib.suppress(TimeoutError):  # a command stuck that long is given up on
             async with asyncio.timeout(max(grace, 1.0)):
@@ -132,13 +135,13 @@ async def start_executive(
             raise StorageError(
                 f"cannot rebuild from the event log {config.db}: {type(exc).__name__}: {exc}"
             ) from exc
-        server, port = await build_server(app, config.listen)
+        server, port, stopping = await build_server(app, config.listen)
         await server.start()
     except BaseException:
         await store.close()
         raise
     host = config.listen.rsplit(":", 1)[0]
-    return RunningExecutive(app, server, port, f"{host}:{port}")
+    return RunningExecutive(app, server, port, f"{host}:{port}", stopping)
 
 
 async def serve(config: ServeConfig) -> None:

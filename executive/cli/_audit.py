@@ -68,9 +68,6 @@ def open_log(args: argparse.Namespace) -> Iterator[Log]:
         log.close()
 
 
-_SERVER_WENT_AWAY = (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.CANCELLED)
-
-
 class ServerLog:
     def __init__(self, address: str) -> None:
         self._channel = grpc.insecure_channel(address)
@@ -97,9 +94,8 @@ class ServerLog:
                 if not follow:
                     return
             except grpc.RpcError as exc:
-                # A server that stops ends its streams as UNAVAILABLE or, when its grace runs
-                # out first, CANCELLED; this client cancels only in `finally`, after the fact.
-                if not follow or exc.code() not in _SERVER_WENT_AWAY:  # type: ignore[attr-defined]
+                # A server that stops (or is gone) ends its live streams with UNAVAILABLE.
+                if not follow or exc.code() != grpc.StatusCode.UNAVAILABLE:  # type: ignore[attr-defined]
                     raise
             finally:
                 call.cancel()

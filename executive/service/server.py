@@ -23,6 +23,7 @@ from executive.service.audit_servicer import AuditServicer
 from executive.service.blackboard_servicer import BlackboardServicer
 from executive.service.catalog_servicer import SkillCatalogServicer
 from executive.service.executive_servicer import ExecutiveServicer
+from executive.service.stopping import Stopping
 
 SERVICE_NAMES = (
     executive_service_pb2.DESCRIPTOR.services_by_name["ExecutiveService"].full_name,
@@ -34,8 +35,9 @@ SERVICE_NAMES = (
 MAX_MESSAGE_BYTES = 16 * 1024 * 1024
 
 
-async def build_server(app: Executive, address: str) -> tuple[grpc.aio.Server, int]:
-    """A started-ready (not yet started) server bound to `address`; returns it and its port."""
+async def build_server(app: Executive, address: str) -> tuple[grpc.aio.Server, int, Stopping]:
+    """A ready (not yet started) server bound to `address`; returns it, its port, and what
+    to begin before stopping it."""
     server = grpc.aio.server(
         options=[
             ("grpc.max_receive_message_length", MAX_MESSAGE_BYTES),
@@ -51,7 +53,9 @@ async def build_server(app: Executive, address: str) -> tuple[grpc.aio.Server, i
     skill_catalog_pb2_grpc.add_SkillCatalogServicer_to_server(
         SkillCatalogServicer(app.skills), server
     )
-    audit_pb2_grpc.add_AuditServicer_to_server(AuditServicer(app), server)
+    health_servicer = health.aio.HealthServicer()
+    stopping = Stopping(app.store, health_servicer)
+    audit_pb2_grpc.add_AuditServicer_to_server(AuditServicer(app, stopping), server)
     names = list(SERVICE_NAMES)
     if app.world is not None:
         from executive_pb.executive.v1 import sim_pb2, sim_pb2_grpc
@@ -60,7 +64,6 @@ async def build_server(app: Executive, address: str) -> tuple[grpc.aio.Server, i
 
         sim_pb2_grpc.add_WorldServicer_to_server(WorldServicer(app.world), server)
         names.append(sim_pb2.DESCRIPTOR.services_by_name["World"].full_name)
-    health_servicer = health.aio.HealthServicer()
     health_pb2_grpc.add_HealthServicer_to_server(health_servicer, server)
     for name in (*names, ""):
         await health_servicer.set(name, health_pb2.HealthCheckResponse.SERVING)
@@ -70,4 +73,4 @@ async def build_server(app: Executive, address: str) -> tuple[grpc.aio.Server, i
     port = server.add_insecure_port(address)
     if port == 0:
         raise OSError(f"cannot listen on {address}")
-    return server, port
+    return server, port, stopping

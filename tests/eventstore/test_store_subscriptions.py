@@ -94,3 +94,29 @@ async def test_subscription_ends_when_the_store_closes(db_path: Path) -> None:
     await store.close()
     await asyncio.wait_for(task, 5)  # Ends by itself, without being cancelled.
     assert seen == [1]
+
+
+async def test_end_subscriptions_ends_the_open_ones_and_the_store_goes_on(
+    store: SQLiteRecorder,
+) -> None:
+    await store.append("s", [ev(1)], ANY_VERSION)
+    seen: list[int] = []
+    first = asyncio.Event()
+
+    async def consume() -> None:
+        async for event in store.subscribe():
+            seen.append(event.seq)
+            first.set()
+
+    task = asyncio.create_task(consume())
+    await asyncio.wait_for(first.wait(), 5)
+    store.end_subscriptions()
+    await asyncio.wait_for(task, 5)  # Ends by itself, without being cancelled.
+    assert seen == [1]
+    # The store still appends, and a later subscription sees everything, live ones too.
+    await store.append("s", [ev(2)], ANY_VERSION)
+    later = store.subscribe()
+    assert [(await anext(later)).seq for _ in range(2)] == [1, 2]
+    await store.append("s", [ev(3)], ANY_VERSION)
+    assert (await anext(later)).seq == 3
+    await later.aclose()

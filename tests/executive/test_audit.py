@@ -22,6 +22,7 @@ from executive_pb.intrinsic.executive import (
     run_metadata_pb2,
 )
 from google.longrunning import operations_pb2
+from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from bt.model import TreeIndex
 from eventstore import StoredEvent, open_sqlite
@@ -164,9 +165,7 @@ def _assert_is_the_log(received: list[pb.LoggedEvent], db: Path) -> None:
         )
         assert event.data.value == record.data
         assert event.data.type_url.endswith("executive.v1." + record.type)
-        assert event.recorded_at.ToDatetime().replace(microsecond=0) == record.recorded_at.replace(
-            tzinfo=None, microsecond=0
-        )
+        assert event.recorded_at.ToMicroseconds() == record.recorded_at_us  # exactly as stored
 
 
 def test_stream_delivers_every_event_once_across_reconnects_and_concurrent_writers(
@@ -261,6 +260,66 @@ def test_stream_filters_by_stream_and_prefix(cell: Cell) -> None:
 
 
 # -- ListRuns ---------------------------------------------------------------------------------
+
+
+def _health(cell: Cell) -> int:
+    with grpc.insecure_channel(cell.embedded.address) as channel:
+        stub = health_pb2_grpc.HealthStub(channel)
+        return stub.Check(health_pb2.HealthCheckRequest(), timeout=5).status
+
+
+def _live(cell: Cell, from_seq: int):  # type: ignore[no-untyped-def]
+    # A deadline, so that a stream the stop fails to end fails the test instead of hanging it.
+    request = pb.StreamEventsRequest(from_seq=from_seq, follow=True)
+    return audit(cell).StreamEvents(request, timeout=30)
+
+
+def test_a_stopping_executive_ends_live_streams_with_unavailable_and_where_to_resume(
+    tmp_path: Path,
+) -> None:
+    cell = Cell(tmp_path / "executive.db")
+    try:
+        run_to_end(cell, RICH_TREE)
+        n = head(cell.db)
+        first = _live(cell, from_seq=1)
+        assert [next(first).seq for _ in range(n)] == list(range(1, n + 1))
+        assert _health(cell) == health_pb2.HealthCheckResponse.SERVING
+
+        # The stop begins (the server still serves): the live stream ends, with UNAVAILABLE,
+        # the code clients retry, and says where to resume; new live streams are refused.
+        cell.embedded.submit(cell.embedded._running.stopping.begin())  # type: ignore[union-attr]
+        with pytest.raises(grpc.RpcError) as ended:
+            next(first)
+        assert ended.value.code() == grpc.StatusCode.UNAVAILABLE
+        assert f"resume with from_seq {n + 1}" in ended.value.details()
+        with pytest.raises(grpc.RpcError) as refused:
+            next(_live(cell, from_seq=3))
+        assert refused.value.code() == grpc.StatusCode.UNAVAILABLE
+        assert "from_seq 3" in refused.value.details()
+        assert _health(cell) == health_pb2.HealthCheckResponse.NOT_SERVING
+        # What is not open-ended still works until the server stops.
+        assert [e.seq for e in _stream(audit(cell), from_seq=n)] == [n]
+    finally:
+        cell.close()
+
+    # The whole stop, with a live stream open: it ends as UNAVAILABLE, not as the CANCELLED
+    # that gRPC gives the calls still running when the stop's grace runs out.
+    cell = Cell(tmp_path / "executive.db", max_operations=2)
+    try:
+        live = _live(cell, from_seq=n + 1)
+        cell.client.create(tree(f"root {NOOP}"))
+        received = next(live).seq
+        assert received == n + 1
+        stopper = threading.Thread(target=cell.embedded.stop)
+        stopper.start()
+        with pytest.raises(grpc.RpcError) as ended:
+            for event in live:
+                received = event.seq
+        stopper.join()
+        assert ended.value.code() == grpc.StatusCode.UNAVAILABLE
+        assert f"resume with from_seq {received + 1}" in ended.value.details()
+    finally:
+        cell.client.close()
 
 
 def test_list_runs_includes_deleted_runs_with_who_started_them_and_filters_and_pages(
