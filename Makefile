@@ -10,6 +10,9 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e ".[dev]"
+	@# With PYTHONDONTWRITEBYTECODE set (as on these machines) Python never caches the
+	@# project's bytecode: compile it once, so that each command starts without doing so.
+	$(PY) -m compileall -q eventstore executive bt skills sim proto/executive_pb migrations > /dev/null
 	touch $(STAMP)
 
 demo: $(STAMP)
