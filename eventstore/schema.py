@@ -1,4 +1,4 @@
-"""Backend-neutral table definitions of the event log, and the encoding of its columns.
+"""Backend-neutral table definitions of the event log.
 
 The tables here describe the schema at the head migration; the schema itself is created
 and upgraded only by the Alembic migrations in the top-level ``migrations`` package (a
