@@ -243,9 +243,9 @@ class Recorder(Protocol):
         ...
 
     def end_subscriptions(self) -> None:
-        """End every open subscription after what it has yielded, as closing would;
-        later subscriptions work as usual. For a server that stops: its live streams
-        end while the store still serves the calls that are finishing."""
+        """End every subscription after what it has yielded, and later ones at once, as
+        closing would, while appends and reads go on. For a server that stops: its live
+        streams end while the store still serves the calls that are finishing."""
         ...
 
     async def stream_version(self, stream: str) -> int:

@@ -272,8 +272,9 @@ class SQLRecorder:
             yield event
 
     def end_subscriptions(self) -> None:
-        """End every open subscription; see :meth:`Recorder.end_subscriptions`."""
-        self._hub.end_open()
+        """End every subscription, and later ones at once; see
+        :meth:`Recorder.end_subscriptions`."""
+        self._hub.close()
 
     async def stream_version(self, stream: str) -> int:
         """Return the stream's version (0 if it does not exist)."""

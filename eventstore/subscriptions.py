@@ -91,10 +91,6 @@ class SubscriptionHub:
     def close(self) -> None:
         """End every subscription; later ones end at once."""
         self._closed = True
-        self.end_open()
-
-    def end_open(self) -> None:
-        """End every open subscription at its next step; later ones work as usual."""
         for subscriber in self._subscribers:
             subscriber.close()
 

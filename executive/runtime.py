@@ -14,13 +14,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
 import grpc
+from grpc_health.v1 import health
 
 from eventstore import EventStoreError, StorageError, open_sqlite, verify
 from executive.application import Executive, ExecutiveConfig
 from executive.recovery import RecoveryPolicy
 from executive.service.errors import wait_for_unfinished
 from executive.service.server import build_server
-from executive.service.stopping import Stopping
 from skills import SkillRegistry, builtin_skills
 
 if TYPE_CHECKING:
@@ -83,10 +83,21 @@ class RunningExecutive:
     server: grpc.aio.Server
     port: int
     address: str
-    stopping: Stopping
+    health: health.aio.HealthServicer
+
+    async def begin_stop(self) -> None:
+        """Report NOT_SERVING and end every followed event stream, new ones at once.
+
+        A followed StreamEvents runs until its client leaves; gRPC's `Server.stop(grace)`
+        would wait out the grace and then cancel it, which the client reads as CANCELLED,
+        a code clients do not retry. Its subscription ended, the stream ends itself with
+        UNAVAILABLE (which they do) and names the seq to resume from.
+        """
+        self.app.store.end_subscriptions()
+        await self.health.enter_graceful_shutdown()
 
     async def stop(self, grace: float = 1.0) -> None:
-        await self.stopping.begin()
+        await self.begin_stop()
         await self.server.stop(grace)
         with contextlib.suppress(TimeoutError):  # a command stuck that long is given up on
             async with asyncio.timeout(max(grace, 1.0)):
@@ -135,13 +146,13 @@ async def start_executive(
             raise StorageError(
                 f"cannot rebuild from the event log {config.db}: {type(exc).__name__}: {exc}"
             ) from exc
-        server, port, stopping = await build_server(app, config.listen)
+        server, port, health_servicer = await build_server(app, config.listen)
         await server.start()
     except BaseException:
         await store.close()
         raise
     host = config.listen.rsplit(":", 1)[0]
-    return RunningExecutive(app, server, port, f"{host}:{port}", stopping)
+    return RunningExecutive(app, server, port, f"{host}:{port}", health_servicer)
 
 
 async def serve(config: ServeConfig) -> None:

@@ -15,13 +15,11 @@ from executive.application import Executive
 from executive.errors import ExecutiveError
 from executive.service.actor import actor_of
 from executive.service.errors import to_status, translate_errors
-from executive.service.stopping import Stopping
 
 
 class AuditServicer(pb_grpc.AuditServicer):
-    def __init__(self, app: Executive, stopping: Stopping) -> None:
+    def __init__(self, app: Executive) -> None:
         self.app = app
-        self.stopping = stopping
 
     async def StreamEvents(
         self, request: pb.StreamEventsRequest, context: grpc.aio.ServicerContext
@@ -34,19 +32,19 @@ class AuditServicer(pb_grpc.AuditServicer):
             await context.abort_with_status(rpc_status.to_status(to_status(exc)))
             return
         keep = audit.StreamFilter(frozenset(request.streams), request.stream_prefix)
-        # No await between this check and the subscription's registration (the first
-        # step of the iteration), so a stop that begins meanwhile ends this stream too.
-        if request.follow and self.stopping.begun:
-            await _stopping(context, request.from_seq)
-            return
         last = after
         async for record in audit.events(
             self.app.store, after_seq=after, keep=keep, follow=request.follow
         ):
             yield audit.logged_event(record)
             last = record.seq
-        if request.follow:  # A followed stream ends only when the executive stops.
-            await _stopping(context, last + 1)
+        if request.follow:
+            # A followed stream ends only when the executive stops (at once if it began
+            # to stop before this call subscribed): tell the client where to go on.
+            await context.abort(
+                grpc.StatusCode.UNAVAILABLE,
+                f"the executive is stopping: reconnect and resume with from_seq {last + 1}",
+            )
 
     @translate_errors
     async def ListRuns(
@@ -81,10 +79,3 @@ class AuditServicer(pb_grpc.AuditServicer):
             lambda name, now: timetravel.fork_events(moment, name, now), record
         )
         return views.operation(op.committed_state(), op.metadata())
-
-
-async def _stopping(context: grpc.aio.ServicerContext, resume_from: int) -> None:
-    await context.abort(
-        grpc.StatusCode.UNAVAILABLE,
-        f"the executive is stopping: reconnect and resume with from_seq {resume_from}",
-    )

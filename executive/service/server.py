@@ -23,7 +23,6 @@ from executive.service.audit_servicer import AuditServicer
 from executive.service.blackboard_servicer import BlackboardServicer
 from executive.service.catalog_servicer import SkillCatalogServicer
 from executive.service.executive_servicer import ExecutiveServicer
-from executive.service.stopping import Stopping
 
 SERVICE_NAMES = (
     executive_service_pb2.DESCRIPTOR.services_by_name["ExecutiveService"].full_name,
@@ -35,9 +34,11 @@ SERVICE_NAMES = (
 MAX_MESSAGE_BYTES = 16 * 1024 * 1024
 
 
-async def build_server(app: Executive, address: str) -> tuple[grpc.aio.Server, int, Stopping]:
-    """A ready (not yet started) server bound to `address`; returns it, its port, and what
-    to begin before stopping it."""
+async def build_server(
+    app: Executive, address: str
+) -> tuple[grpc.aio.Server, int, health.aio.HealthServicer]:
+    """A ready (not yet started) server bound to `address`; returns it, its port and its
+    health service (which a stopping executive turns NOT_SERVING)."""
     server = grpc.aio.server(
         options=[
             ("grpc.max_receive_message_length", MAX_MESSAGE_BYTES),
@@ -53,9 +54,7 @@ async def build_server(app: Executive, address: str) -> tuple[grpc.aio.Server, i
     skill_catalog_pb2_grpc.add_SkillCatalogServicer_to_server(
         SkillCatalogServicer(app.skills), server
     )
-    health_servicer = health.aio.HealthServicer()
-    stopping = Stopping(app.store, health_servicer)
-    audit_pb2_grpc.add_AuditServicer_to_server(AuditServicer(app, stopping), server)
+    audit_pb2_grpc.add_AuditServicer_to_server(AuditServicer(app), server)
     names = list(SERVICE_NAMES)
     if app.world is not None:
         from executive_pb.executive.v1 import sim_pb2, sim_pb2_grpc
@@ -64,6 +63,7 @@ async def build_server(app: Executive, address: str) -> tuple[grpc.aio.Server, i
 
         sim_pb2_grpc.add_WorldServicer_to_server(WorldServicer(app.world), server)
         names.append(sim_pb2.DESCRIPTOR.services_by_name["World"].full_name)
+    health_servicer = health.aio.HealthServicer()
     health_pb2_grpc.add_HealthServicer_to_server(health_servicer, server)
     for name in (*names, ""):
         await health_servicer.set(name, health_pb2.HealthCheckResponse.SERVING)
@@ -73,4 +73,4 @@ async def build_server(app: Executive, address: str) -> tuple[grpc.aio.Server, i
     port = server.add_insecure_port(address)
     if port == 0:
         raise OSError(f"cannot listen on {address}")
-    return server, port, stopping
+    return server, port, health_servicer

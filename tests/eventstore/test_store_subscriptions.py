@@ -96,7 +96,7 @@ async def test_subscription_ends_when_the_store_closes(db_path: Path) -> None:
     assert seen == [1]
 
 
-async def test_end_subscriptions_ends_the_open_ones_and_the_store_goes_on(
+async def test_end_subscriptions_ends_every_subscription_and_the_store_goes_on(
     store: SQLiteRecorder,
 ) -> None:
     await store.append("s", [ev(1)], ANY_VERSION)
@@ -113,10 +113,8 @@ async def test_end_subscriptions_ends_the_open_ones_and_the_store_goes_on(
     store.end_subscriptions()
     await asyncio.wait_for(task, 5)  # Ends by itself, without being cancelled.
     assert seen == [1]
-    # The store still appends, and a later subscription sees everything, live ones too.
+    # A later subscription ends at once (a stopping server takes no new live streams),
+    # while the store still appends and reads.
+    assert [e.seq async for e in store.subscribe()] == []
     await store.append("s", [ev(2)], ANY_VERSION)
-    later = store.subscribe()
-    assert [(await anext(later)).seq for _ in range(2)] == [1, 2]
-    await store.append("s", [ev(3)], ANY_VERSION)
-    assert (await anext(later)).seq == 3
-    await later.aclose()
+    assert [e.seq for e in await store.read_all()] == [1, 2]

@@ -287,7 +287,7 @@ def test_a_stopping_executive_ends_live_streams_with_unavailable_and_where_to_re
 
         # The stop begins (the server still serves): the live stream ends, with UNAVAILABLE,
         # the code clients retry, and says where to resume; new live streams are refused.
-        cell.embedded.submit(cell.embedded._running.stopping.begin())  # type: ignore[union-attr]
+        cell.embedded.submit(cell.embedded._running.begin_stop())  # type: ignore[union-attr]
         with pytest.raises(grpc.RpcError) as ended:
             next(first)
         assert ended.value.code() == grpc.StatusCode.UNAVAILABLE
