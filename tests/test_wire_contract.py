@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -31,7 +32,9 @@ def test_protos_match_the_wire_contract() -> None:
     last = out.stdout.strip().splitlines()[-1]
     assert out.returncode == 0, out.stdout + out.stderr
     assert last.endswith(" 0 errors"), last
-    assert "26 methods checked" in last
+    counts = json.loads((CONTRACT / "wire_contract.json").read_text())["counts"]
+    assert f"{counts['messages']} messages, {counts['fields']} fields" in last, last
+    assert f"{counts['methods']} methods checked" in last, last
 
 
 def test_generated_code_is_current() -> None:

@@ -1,5 +1,7 @@
 from executive_pb.intrinsic.executive import any_list_pb2 as _any_list_pb2
 from executive_pb.intrinsic.executive import behavior_call_pb2 as _behavior_call_pb2
+from executive_pb.cel.expr import syntax_pb2 as _syntax_pb2
+from executive_pb.intrinsic.skills import skills_pb2 as _skills_pb2
 from executive_pb.intrinsic.status import extended_status_pb2 as _extended_status_pb2
 from google.protobuf import any_pb2 as _any_pb2
 from google.protobuf.internal import containers as _containers
@@ -12,7 +14,7 @@ from typing import ClassVar as _ClassVar, Optional as _Optional, Union as _Union
 DESCRIPTOR: _descriptor.FileDescriptor
 
 class BehaviorTree(_message.Message):
-    __slots__ = ("name", "root", "user_data", "return_value_expression", "state", "blackboard_scope", "tree_id")
+    __slots__ = ("name", "root", "user_data", "description", "return_value_expression", "state", "blackboard_scope", "tree_id")
     class State(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
         __slots__ = ()
         UNSPECIFIED: _ClassVar[BehaviorTree.State]
@@ -82,10 +84,12 @@ class BehaviorTree(_message.Message):
         CANCELED: BehaviorTree.Condition.State
         CANCELING: BehaviorTree.Condition.State
         class BlackboardExpression(_message.Message):
-            __slots__ = ("cel_expression",)
+            __slots__ = ("cel_expression", "cel_expression_proto")
             CEL_EXPRESSION_FIELD_NUMBER: _ClassVar[int]
+            CEL_EXPRESSION_PROTO_FIELD_NUMBER: _ClassVar[int]
             cel_expression: str
-            def __init__(self, cel_expression: _Optional[str] = ...) -> None: ...
+            cel_expression_proto: _syntax_pb2.Expr
+            def __init__(self, cel_expression: _Optional[str] = ..., cel_expression_proto: _Optional[_Union[_syntax_pb2.Expr, _Mapping]] = ...) -> None: ...
         class ExtendedStatusMatch(_message.Message):
             __slots__ = ("blackboard_key", "status_code")
             BLACKBOARD_KEY_FIELD_NUMBER: _ClassVar[int]
@@ -422,6 +426,7 @@ class BehaviorTree(_message.Message):
     NAME_FIELD_NUMBER: _ClassVar[int]
     ROOT_FIELD_NUMBER: _ClassVar[int]
     USER_DATA_FIELD_NUMBER: _ClassVar[int]
+    DESCRIPTION_FIELD_NUMBER: _ClassVar[int]
     RETURN_VALUE_EXPRESSION_FIELD_NUMBER: _ClassVar[int]
     STATE_FIELD_NUMBER: _ClassVar[int]
     BLACKBOARD_SCOPE_FIELD_NUMBER: _ClassVar[int]
@@ -429,8 +434,9 @@ class BehaviorTree(_message.Message):
     name: str
     root: BehaviorTree.Node
     user_data: BehaviorTree.UserData
+    description: _skills_pb2.Skill
     return_value_expression: str
     state: BehaviorTree.State
     blackboard_scope: str
     tree_id: str
-    def __init__(self, name: _Optional[str] = ..., root: _Optional[_Union[BehaviorTree.Node, _Mapping]] = ..., user_data: _Optional[_Union[BehaviorTree.UserData, _Mapping]] = ..., return_value_expression: _Optional[str] = ..., state: _Optional[_Union[BehaviorTree.State, str]] = ..., blackboard_scope: _Optional[str] = ..., tree_id: _Optional[str] = ...) -> None: ...
+    def __init__(self, name: _Optional[str] = ..., root: _Optional[_Union[BehaviorTree.Node, _Mapping]] = ..., user_data: _Optional[_Union[BehaviorTree.UserData, _Mapping]] = ..., description: _Optional[_Union[_skills_pb2.Skill, _Mapping]] = ..., return_value_expression: _Optional[str] = ..., state: _Optional[_Union[BehaviorTree.State, str]] = ..., blackboard_scope: _Optional[str] = ..., tree_id: _Optional[str] = ...) -> None: ...

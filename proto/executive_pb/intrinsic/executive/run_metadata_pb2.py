@@ -24,12 +24,13 @@ _sym_db = _symbol_database.Default()
 
 from executive_pb.intrinsic.executive import behavior_tree_pb2 as executive__pb_dot_intrinsic_dot_executive_dot_behavior__tree__pb2
 from executive_pb.intrinsic.executive import executive_execution_mode_pb2 as executive__pb_dot_intrinsic_dot_executive_dot_executive__execution__mode__pb2
+from executive_pb.intrinsic.logging import context_pb2 as executive__pb_dot_intrinsic_dot_logging_dot_context__pb2
 from executive_pb.intrinsic.status import extended_status_pb2 as executive__pb_dot_intrinsic_dot_status_dot_extended__status__pb2
 from google.protobuf import duration_pb2 as google_dot_protobuf_dot_duration__pb2
 from google.protobuf import timestamp_pb2 as google_dot_protobuf_dot_timestamp__pb2
 
 
-DESCRIPTOR = _descriptor_pool.Default().AddSerializedFile(b'\n3executive_pb/intrinsic/executive/run_metadata.proto\x12\x19intrinsic_proto.executive\x1a\x34\x65xecutive_pb/intrinsic/executive/behavior_tree.proto\x1a?executive_pb/intrinsic/executive/executive_execution_mode.proto\x1a\x33\x65xecutive_pb/intrinsic/status/extended_status.proto\x1a\x1egoogle/protobuf/duration.proto\x1a\x1fgoogle/protobuf/timestamp.proto\"\xe4\t\n\x0bRunMetadata\x12@\n\rbehavior_tree\x18\x01 \x01(\x0b\x32\'.intrinsic_proto.executive.BehaviorTreeH\x00\x12P\n\x13\x62\x65havior_tree_state\x18\n \x01(\x0e\x32-.intrinsic_proto.executive.BehaviorTree.StateB\x02\x18\x01H\x01\x12\x10\n\x08world_id\x18\x13 \x01(\t\x12@\n\x0e\x65xecution_mode\x18\x14 \x01(\x0e\x32(.intrinsic_proto.executive.ExecutionMode\x12\x42\n\x0fsimulation_mode\x18\x15 \x01(\x0e\x32).intrinsic_proto.executive.SimulationMode\x12H\n\x0ctracing_info\x18\x16 \x01(\x0b\x32\x32.intrinsic_proto.executive.RunMetadata.TracingInfo\x12\x1a\n\rstart_tree_id\x18\x18 \x01(\tH\x02\x88\x01\x01\x12\x1a\n\rstart_node_id\x18\x19 \x01(\rH\x03\x88\x01\x01\x12\x33\n\nstart_time\x18\x1a \x01(\x0b\x32\x1a.google.protobuf.TimestampH\x04\x88\x01\x01\x12\x36\n\x0e\x65xecution_time\x18\x1b \x01(\x0b\x32\x19.google.protobuf.DurationH\x05\x88\x01\x01\x12@\n\x0b\x64iagnostics\x18\x1c \x01(\x0b\x32&.intrinsic_proto.status.ExtendedStatusH\x06\x88\x01\x01\x12\x10\n\x08scene_id\x18\x1d \x01(\t\x12\x45\n\x0foperation_state\x18\x1e \x01(\x0e\x32,.intrinsic_proto.executive.RunMetadata.State\x1a\xfa\x01\n\x0bTracingInfo\x12\x10\n\x08trace_id\x18\x01 \x01(\t\x12\x11\n\ttrace_url\x18\x02 \x01(\t\x12\x63\n\x14skill_trace_handling\x18\x03 \x01(\x0e\x32\x45.intrinsic_proto.executive.RunMetadata.TracingInfo.SkillTraceHandling\"a\n\x12SkillTraceHandling\x12\x1c\n\x18SKILL_TRACES_UNSPECIFIED\x10\x00\x12\x15\n\x11SKILL_TRACES_LINK\x10\x01\x12\x16\n\x12SKILL_TRACES_EMBED\x10\x02\"\x99\x01\n\x05State\x12\x0f\n\x0bUNSPECIFIED\x10\x00\x12\x0c\n\x08\x41\x43\x43\x45PTED\x10\n\x12\r\n\tPREPARING\x10\x14\x12\x0b\n\x07RUNNING\x10\x1e\x12\x0e\n\nSUSPENDING\x10(\x12\r\n\tSUSPENDED\x10\x32\x12\r\n\tCANCELING\x10<\x12\r\n\tSUCCEEDED\x10\x46\x12\n\n\x06\x46\x41ILED\x10P\x12\x0c\n\x08\x43\x41NCELED\x10ZB\x0f\n\rrunnable_typeB\x0c\n\nstate_typeB\x10\n\x0e_start_tree_idB\x10\n\x0e_start_node_idB\r\n\x0b_start_timeB\x11\n\x0f_execution_timeB\x0e\n\x0c_diagnosticsJ\x04\x08\x17\x10\x18R\x0blog_contextb\x06proto3')
+DESCRIPTOR = _descriptor_pool.Default().AddSerializedFile(b'\n3executive_pb/intrinsic/executive/run_metadata.proto\x12\x19intrinsic_proto.executive\x1a\x34\x65xecutive_pb/intrinsic/executive/behavior_tree.proto\x1a?executive_pb/intrinsic/executive/executive_execution_mode.proto\x1a,executive_pb/intrinsic/logging/context.proto\x1a\x33\x65xecutive_pb/intrinsic/status/extended_status.proto\x1a\x1egoogle/protobuf/duration.proto\x1a\x1fgoogle/protobuf/timestamp.proto\"\xa1\n\n\x0bRunMetadata\x12@\n\rbehavior_tree\x18\x01 \x01(\x0b\x32\'.intrinsic_proto.executive.BehaviorTreeH\x00\x12P\n\x13\x62\x65havior_tree_state\x18\n \x01(\x0e\x32-.intrinsic_proto.executive.BehaviorTree.StateB\x02\x18\x01H\x01\x12\x10\n\x08world_id\x18\x13 \x01(\t\x12@\n\x0e\x65xecution_mode\x18\x14 \x01(\x0e\x32(.intrinsic_proto.executive.ExecutionMode\x12\x42\n\x0fsimulation_mode\x18\x15 \x01(\x0e\x32).intrinsic_proto.executive.SimulationMode\x12H\n\x0ctracing_info\x18\x16 \x01(\x0b\x32\x32.intrinsic_proto.executive.RunMetadata.TracingInfo\x12>\n\x0blog_context\x18\x17 \x01(\x0b\x32$.intrinsic_proto.data_logger.ContextH\x02\x88\x01\x01\x12\x1a\n\rstart_tree_id\x18\x18 \x01(\tH\x03\x88\x01\x01\x12\x1a\n\rstart_node_id\x18\x19 \x01(\rH\x04\x88\x01\x01\x12\x33\n\nstart_time\x18\x1a \x01(\x0b\x32\x1a.google.protobuf.TimestampH\x05\x88\x01\x01\x12\x36\n\x0e\x65xecution_time\x18\x1b \x01(\x0b\x32\x19.google.protobuf.DurationH\x06\x88\x01\x01\x12@\n\x0b\x64iagnostics\x18\x1c \x01(\x0b\x32&.intrinsic_proto.status.ExtendedStatusH\x07\x88\x01\x01\x12\x10\n\x08scene_id\x18\x1d \x01(\t\x12\x45\n\x0foperation_state\x18\x1e \x01(\x0e\x32,.intrinsic_proto.executive.RunMetadata.State\x1a\xfa\x01\n\x0bTracingInfo\x12\x10\n\x08trace_id\x18\x01 \x01(\t\x12\x11\n\ttrace_url\x18\x02 \x01(\t\x12\x63\n\x14skill_trace_handling\x18\x03 \x01(\x0e\x32\x45.intrinsic_proto.executive.RunMetadata.TracingInfo.SkillTraceHandling\"a\n\x12SkillTraceHandling\x12\x1c\n\x18SKILL_TRACES_UNSPECIFIED\x10\x00\x12\x15\n\x11SKILL_TRACES_LINK\x10\x01\x12\x16\n\x12SKILL_TRACES_EMBED\x10\x02\"\x99\x01\n\x05State\x12\x0f\n\x0bUNSPECIFIED\x10\x00\x12\x0c\n\x08\x41\x43\x43\x45PTED\x10\n\x12\r\n\tPREPARING\x10\x14\x12\x0b\n\x07RUNNING\x10\x1e\x12\x0e\n\nSUSPENDING\x10(\x12\r\n\tSUSPENDED\x10\x32\x12\r\n\tCANCELING\x10<\x12\r\n\tSUCCEEDED\x10\x46\x12\n\n\x06\x46\x41ILED\x10P\x12\x0c\n\x08\x43\x41NCELED\x10ZB\x0f\n\rrunnable_typeB\x0c\n\nstate_typeB\x0e\n\x0c_log_contextB\x10\n\x0e_start_tree_idB\x10\n\x0e_start_node_idB\r\n\x0b_start_timeB\x11\n\x0f_execution_timeB\x0e\n\x0c_diagnosticsb\x06proto3')
 
 _globals = globals()
 _builder.BuildMessageAndEnumDescriptors(DESCRIPTOR, _globals)
@@ -38,12 +39,12 @@ if not _descriptor._USE_C_DESCRIPTORS:
   DESCRIPTOR._loaded_options = None
   _globals['_RUNMETADATA'].fields_by_name['behavior_tree_state']._loaded_options = None
   _globals['_RUNMETADATA'].fields_by_name['behavior_tree_state']._serialized_options = b'\030\001'
-  _globals['_RUNMETADATA']._serialized_start=320
-  _globals['_RUNMETADATA']._serialized_end=1572
-  _globals['_RUNMETADATA_TRACINGINFO']._serialized_start=1030
-  _globals['_RUNMETADATA_TRACINGINFO']._serialized_end=1280
-  _globals['_RUNMETADATA_TRACINGINFO_SKILLTRACEHANDLING']._serialized_start=1183
-  _globals['_RUNMETADATA_TRACINGINFO_SKILLTRACEHANDLING']._serialized_end=1280
-  _globals['_RUNMETADATA_STATE']._serialized_start=1283
-  _globals['_RUNMETADATA_STATE']._serialized_end=1436
+  _globals['_RUNMETADATA']._serialized_start=366
+  _globals['_RUNMETADATA']._serialized_end=1679
+  _globals['_RUNMETADATA_TRACINGINFO']._serialized_start=1140
+  _globals['_RUNMETADATA_TRACINGINFO']._serialized_end=1390
+  _globals['_RUNMETADATA_TRACINGINFO_SKILLTRACEHANDLING']._serialized_start=1293
+  _globals['_RUNMETADATA_TRACINGINFO_SKILLTRACEHANDLING']._serialized_end=1390
+  _globals['_RUNMETADATA_STATE']._serialized_start=1393
+  _globals['_RUNMETADATA_STATE']._serialized_end=1546
 # @@protoc_insertion_point(module_scope)

@@ -2,6 +2,7 @@ import datetime
 
 from executive_pb.intrinsic.executive import behavior_tree_pb2 as _behavior_tree_pb2
 from executive_pb.intrinsic.executive import executive_execution_mode_pb2 as _executive_execution_mode_pb2
+from executive_pb.intrinsic.logging import context_pb2 as _context_pb2
 from executive_pb.intrinsic.status import extended_status_pb2 as _extended_status_pb2
 from google.protobuf import duration_pb2 as _duration_pb2
 from google.protobuf import timestamp_pb2 as _timestamp_pb2
@@ -14,7 +15,7 @@ from typing import ClassVar as _ClassVar, Optional as _Optional, Union as _Union
 DESCRIPTOR: _descriptor.FileDescriptor
 
 class RunMetadata(_message.Message):
-    __slots__ = ("behavior_tree", "behavior_tree_state", "world_id", "execution_mode", "simulation_mode", "tracing_info", "start_tree_id", "start_node_id", "start_time", "execution_time", "diagnostics", "scene_id", "operation_state")
+    __slots__ = ("behavior_tree", "behavior_tree_state", "world_id", "execution_mode", "simulation_mode", "tracing_info", "log_context", "start_tree_id", "start_node_id", "start_time", "execution_time", "diagnostics", "scene_id", "operation_state")
     class State(int, metaclass=_enum_type_wrapper.EnumTypeWrapper):
         __slots__ = ()
         UNSPECIFIED: _ClassVar[RunMetadata.State]
@@ -60,6 +61,7 @@ class RunMetadata(_message.Message):
     EXECUTION_MODE_FIELD_NUMBER: _ClassVar[int]
     SIMULATION_MODE_FIELD_NUMBER: _ClassVar[int]
     TRACING_INFO_FIELD_NUMBER: _ClassVar[int]
+    LOG_CONTEXT_FIELD_NUMBER: _ClassVar[int]
     START_TREE_ID_FIELD_NUMBER: _ClassVar[int]
     START_NODE_ID_FIELD_NUMBER: _ClassVar[int]
     START_TIME_FIELD_NUMBER: _ClassVar[int]
@@ -73,6 +75,7 @@ class RunMetadata(_message.Message):
     execution_mode: _executive_execution_mode_pb2.ExecutionMode
     simulation_mode: _executive_execution_mode_pb2.SimulationMode
     tracing_info: RunMetadata.TracingInfo
+    log_context: _context_pb2.Context
     start_tree_id: str
     start_node_id: int
     start_time: _timestamp_pb2.Timestamp
@@ -80,4 +83,4 @@ class RunMetadata(_message.Message):
     diagnostics: _extended_status_pb2.ExtendedStatus
     scene_id: str
     operation_state: RunMetadata.State
-    def __init__(self, behavior_tree: _Optional[_Union[_behavior_tree_pb2.BehaviorTree, _Mapping]] = ..., behavior_tree_state: _Optional[_Union[_behavior_tree_pb2.BehaviorTree.State, str]] = ..., world_id: _Optional[str] = ..., execution_mode: _Optional[_Union[_executive_execution_mode_pb2.ExecutionMode, str]] = ..., simulation_mode: _Optional[_Union[_executive_execution_mode_pb2.SimulationMode, str]] = ..., tracing_info: _Optional[_Union[RunMetadata.TracingInfo, _Mapping]] = ..., start_tree_id: _Optional[str] = ..., start_node_id: _Optional[int] = ..., start_time: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., execution_time: _Optional[_Union[datetime.timedelta, _duration_pb2.Duration, _Mapping]] = ..., diagnostics: _Optional[_Union[_extended_status_pb2.ExtendedStatus, _Mapping]] = ..., scene_id: _Optional[str] = ..., operation_state: _Optional[_Union[RunMetadata.State, str]] = ...) -> None: ...
+    def __init__(self, behavior_tree: _Optional[_Union[_behavior_tree_pb2.BehaviorTree, _Mapping]] = ..., behavior_tree_state: _Optional[_Union[_behavior_tree_pb2.BehaviorTree.State, str]] = ..., world_id: _Optional[str] = ..., execution_mode: _Optional[_Union[_executive_execution_mode_pb2.ExecutionMode, str]] = ..., simulation_mode: _Optional[_Union[_executive_execution_mode_pb2.SimulationMode, str]] = ..., tracing_info: _Optional[_Union[RunMetadata.TracingInfo, _Mapping]] = ..., log_context: _Optional[_Union[_context_pb2.Context, _Mapping]] = ..., start_tree_id: _Optional[str] = ..., start_node_id: _Optional[int] = ..., start_time: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., execution_time: _Optional[_Union[datetime.timedelta, _duration_pb2.Duration, _Mapping]] = ..., diagnostics: _Optional[_Union[_extended_status_pb2.ExtendedStatus, _Mapping]] = ..., scene_id: _Optional[str] = ..., operation_state: _Optional[_Union[RunMetadata.State, str]] = ...) -> None: ...

@@ -22,10 +22,11 @@ _runtime_version.ValidateProtobufRuntimeVersion(
 _sym_db = _symbol_database.Default()
 
 
+from executive_pb.intrinsic.logging import context_pb2 as executive__pb_dot_intrinsic_dot_logging_dot_context__pb2
 from google.protobuf import timestamp_pb2 as google_dot_protobuf_dot_timestamp__pb2
 
 
-DESCRIPTOR = _descriptor_pool.Default().AddSerializedFile(b'\n3executive_pb/intrinsic/status/extended_status.proto\x12\x16intrinsic_proto.status\x1a\x1fgoogle/protobuf/timestamp.proto\"\xc7\x07\n\x0e\x45xtendedStatus\x12\x37\n\x0bstatus_code\x18\x01 \x01(\x0b\x32\".intrinsic_proto.status.StatusCode\x12\x41\n\x08severity\x18\x02 \x01(\x0e\x32/.intrinsic_proto.status.ExtendedStatus.Severity\x12\r\n\x05title\x18\x03 \x01(\t\x12-\n\ttimestamp\x18\x04 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12\x37\n\x07\x63ontext\x18\x05 \x03(\x0b\x32&.intrinsic_proto.status.ExtendedStatus\x12I\n\nrelated_to\x18\x06 \x01(\x0b\x32\x30.intrinsic_proto.status.ExtendedStatus.RelationsH\x00\x88\x01\x01\x12K\n\x0buser_report\x18\x0c \x01(\x0b\x32\x31.intrinsic_proto.status.ExtendedStatus.UserReportH\x01\x88\x01\x01\x12M\n\x0c\x64\x65\x62ug_report\x18\r \x01(\x0b\x32\x32.intrinsic_proto.status.ExtendedStatus.DebugReportH\x02\x88\x01\x01\x1aH\n\x0b\x44\x65\x62ugReport\x12\x0f\n\x07message\x18\x01 \x01(\t\x12\x18\n\x0bstack_trace\x18\x02 \x01(\tH\x00\x88\x01\x01\x42\x0e\n\x0c_stack_trace\x1a\xe1\x01\n\tRelations\x12k\n\x12\x62\x65havior_tree_node\x18\x01 \x01(\x0b\x32J.intrinsic_proto.status.ExtendedStatus.Relations.BehaviorTreeNodeReferenceH\x00\x88\x01\x01\x1a=\n\x19\x42\x65haviorTreeNodeReference\x12\x0f\n\x07tree_id\x18\x01 \x01(\t\x12\x0f\n\x07node_id\x18\x02 \x01(\rB\x15\n\x13_behavior_tree_nodeJ\x04\x08\x02\x10\x03R\x0blog_context\x1a\x33\n\nUserReport\x12\x0f\n\x07message\x18\x01 \x01(\t\x12\x14\n\x0cinstructions\x18\x02 \x01(\t\"H\n\x08Severity\x12\x0b\n\x07\x44\x45\x46\x41ULT\x10\x00\x12\x08\n\x04INFO\x10\x00\x12\x0b\n\x07WARNING\x10\x01\x12\t\n\x05\x45RROR\x10\x02\x12\t\n\x05\x46\x41TAL\x10\x03\x1a\x02\x10\x01\x42\r\n\x0b_related_toB\x0e\n\x0c_user_reportB\x0f\n\r_debug_report\"-\n\nStatusCode\x12\x11\n\tcomponent\x18\x01 \x01(\t\x12\x0c\n\x04\x63ode\x18\x02 \x01(\rb\x06proto3')
+DESCRIPTOR = _descriptor_pool.Default().AddSerializedFile(b'\n3executive_pb/intrinsic/status/extended_status.proto\x12\x16intrinsic_proto.status\x1a,executive_pb/intrinsic/logging/context.proto\x1a\x1fgoogle/protobuf/timestamp.proto\"\x84\x08\n\x0e\x45xtendedStatus\x12\x37\n\x0bstatus_code\x18\x01 \x01(\x0b\x32\".intrinsic_proto.status.StatusCode\x12\x41\n\x08severity\x18\x02 \x01(\x0e\x32/.intrinsic_proto.status.ExtendedStatus.Severity\x12\r\n\x05title\x18\x03 \x01(\t\x12-\n\ttimestamp\x18\x04 \x01(\x0b\x32\x1a.google.protobuf.Timestamp\x12\x37\n\x07\x63ontext\x18\x05 \x03(\x0b\x32&.intrinsic_proto.status.ExtendedStatus\x12I\n\nrelated_to\x18\x06 \x01(\x0b\x32\x30.intrinsic_proto.status.ExtendedStatus.RelationsH\x00\x88\x01\x01\x12K\n\x0buser_report\x18\x0c \x01(\x0b\x32\x31.intrinsic_proto.status.ExtendedStatus.UserReportH\x01\x88\x01\x01\x12M\n\x0c\x64\x65\x62ug_report\x18\r \x01(\x0b\x32\x32.intrinsic_proto.status.ExtendedStatus.DebugReportH\x02\x88\x01\x01\x1aH\n\x0b\x44\x65\x62ugReport\x12\x0f\n\x07message\x18\x01 \x01(\t\x12\x18\n\x0bstack_trace\x18\x02 \x01(\tH\x00\x88\x01\x01\x42\x0e\n\x0c_stack_trace\x1a\x9e\x02\n\tRelations\x12k\n\x12\x62\x65havior_tree_node\x18\x01 \x01(\x0b\x32J.intrinsic_proto.status.ExtendedStatus.Relations.BehaviorTreeNodeReferenceH\x00\x88\x01\x01\x12>\n\x0blog_context\x18\x02 \x01(\x0b\x32$.intrinsic_proto.data_logger.ContextH\x01\x88\x01\x01\x1a=\n\x19\x42\x65haviorTreeNodeReference\x12\x0f\n\x07tree_id\x18\x01 \x01(\t\x12\x0f\n\x07node_id\x18\x02 \x01(\rB\x15\n\x13_behavior_tree_nodeB\x0e\n\x0c_log_context\x1a\x33\n\nUserReport\x12\x0f\n\x07message\x18\x01 \x01(\t\x12\x14\n\x0cinstructions\x18\x02 \x01(\t\"H\n\x08Severity\x12\x0b\n\x07\x44\x45\x46\x41ULT\x10\x00\x12\x08\n\x04INFO\x10\x00\x12\x0b\n\x07WARNING\x10\x01\x12\t\n\x05\x45RROR\x10\x02\x12\t\n\x05\x46\x41TAL\x10\x03\x1a\x02\x10\x01\x42\r\n\x0b_related_toB\x0e\n\x0c_user_reportB\x0f\n\r_debug_report\"-\n\nStatusCode\x12\x11\n\tcomponent\x18\x01 \x01(\t\x12\x0c\n\x04\x63ode\x18\x02 \x01(\rb\x06proto3')
 
 _globals = globals()
 _builder.BuildMessageAndEnumDescriptors(DESCRIPTOR, _globals)
@@ -34,18 +35,18 @@ if not _descriptor._USE_C_DESCRIPTORS:
   DESCRIPTOR._loaded_options = None
   _globals['_EXTENDEDSTATUS_SEVERITY']._loaded_options = None
   _globals['_EXTENDEDSTATUS_SEVERITY']._serialized_options = b'\020\001'
-  _globals['_EXTENDEDSTATUS']._serialized_start=113
-  _globals['_EXTENDEDSTATUS']._serialized_end=1080
-  _globals['_EXTENDEDSTATUS_DEBUGREPORT']._serialized_start=605
-  _globals['_EXTENDEDSTATUS_DEBUGREPORT']._serialized_end=677
-  _globals['_EXTENDEDSTATUS_RELATIONS']._serialized_start=680
-  _globals['_EXTENDEDSTATUS_RELATIONS']._serialized_end=905
-  _globals['_EXTENDEDSTATUS_RELATIONS_BEHAVIORTREENODEREFERENCE']._serialized_start=802
-  _globals['_EXTENDEDSTATUS_RELATIONS_BEHAVIORTREENODEREFERENCE']._serialized_end=863
-  _globals['_EXTENDEDSTATUS_USERREPORT']._serialized_start=907
-  _globals['_EXTENDEDSTATUS_USERREPORT']._serialized_end=958
-  _globals['_EXTENDEDSTATUS_SEVERITY']._serialized_start=960
-  _globals['_EXTENDEDSTATUS_SEVERITY']._serialized_end=1032
-  _globals['_STATUSCODE']._serialized_start=1082
-  _globals['_STATUSCODE']._serialized_end=1127
+  _globals['_EXTENDEDSTATUS']._serialized_start=159
+  _globals['_EXTENDEDSTATUS']._serialized_end=1187
+  _globals['_EXTENDEDSTATUS_DEBUGREPORT']._serialized_start=651
+  _globals['_EXTENDEDSTATUS_DEBUGREPORT']._serialized_end=723
+  _globals['_EXTENDEDSTATUS_RELATIONS']._serialized_start=726
+  _globals['_EXTENDEDSTATUS_RELATIONS']._serialized_end=1012
+  _globals['_EXTENDEDSTATUS_RELATIONS_BEHAVIORTREENODEREFERENCE']._serialized_start=912
+  _globals['_EXTENDEDSTATUS_RELATIONS_BEHAVIORTREENODEREFERENCE']._serialized_end=973
+  _globals['_EXTENDEDSTATUS_USERREPORT']._serialized_start=1014
+  _globals['_EXTENDEDSTATUS_USERREPORT']._serialized_end=1065
+  _globals['_EXTENDEDSTATUS_SEVERITY']._serialized_start=1067
+  _globals['_EXTENDEDSTATUS_SEVERITY']._serialized_end=1139
+  _globals['_STATUSCODE']._serialized_start=1189
+  _globals['_STATUSCODE']._serialized_end=1234
 # @@protoc_insertion_point(module_scope)

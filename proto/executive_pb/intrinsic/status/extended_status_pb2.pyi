@@ -1,5 +1,6 @@
 import datetime
 
+from executive_pb.intrinsic.logging import context_pb2 as _context_pb2
 from google.protobuf import timestamp_pb2 as _timestamp_pb2
 from google.protobuf.internal import containers as _containers
 from google.protobuf.internal import enum_type_wrapper as _enum_type_wrapper
@@ -32,7 +33,7 @@ class ExtendedStatus(_message.Message):
         stack_trace: str
         def __init__(self, message: _Optional[str] = ..., stack_trace: _Optional[str] = ...) -> None: ...
     class Relations(_message.Message):
-        __slots__ = ("behavior_tree_node",)
+        __slots__ = ("behavior_tree_node", "log_context")
         class BehaviorTreeNodeReference(_message.Message):
             __slots__ = ("tree_id", "node_id")
             TREE_ID_FIELD_NUMBER: _ClassVar[int]
@@ -41,8 +42,10 @@ class ExtendedStatus(_message.Message):
             node_id: int
             def __init__(self, tree_id: _Optional[str] = ..., node_id: _Optional[int] = ...) -> None: ...
         BEHAVIOR_TREE_NODE_FIELD_NUMBER: _ClassVar[int]
+        LOG_CONTEXT_FIELD_NUMBER: _ClassVar[int]
         behavior_tree_node: ExtendedStatus.Relations.BehaviorTreeNodeReference
-        def __init__(self, behavior_tree_node: _Optional[_Union[ExtendedStatus.Relations.BehaviorTreeNodeReference, _Mapping]] = ...) -> None: ...
+        log_context: _context_pb2.Context
+        def __init__(self, behavior_tree_node: _Optional[_Union[ExtendedStatus.Relations.BehaviorTreeNodeReference, _Mapping]] = ..., log_context: _Optional[_Union[_context_pb2.Context, _Mapping]] = ...) -> None: ...
     class UserReport(_message.Message):
         __slots__ = ("message", "instructions")
         MESSAGE_FIELD_NUMBER: _ClassVar[int]
