@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test check lint proto proto-check bench clean
+.PHONY: demo test check lint proto proto-check bench clean browser
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -27,6 +27,11 @@ test: $(STAMP)
 	$(PY) tests/contract/check_wire_contract.py --proto-root proto
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q
+
+# Debian's chromium, for tests/sim/test_page.py (Playwright drives it; it never downloads one).
+browser:
+	@test -x /usr/bin/chromium || { $$( [ "$$(id -u)" = 0 ] || echo sudo ) apt-get update -qq && \
+	  $$( [ "$$(id -u)" = 0 ] || echo sudo ) apt-get install -y -qq chromium; }
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -4,7 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 from pydrake.geometry import Meshcat, MeshcatParams
+
+CAMERA = np.array([1.6, -1.3, 1.1])  # m, in the world: off the table's front right corner
+CAMERA_TARGET = np.array([0.35, 0.0, 0.1])  # between the arm's base and its work area
 
 
 def start_meshcat(port: int | None = None) -> Meshcat:
@@ -13,7 +17,12 @@ def start_meshcat(port: int | None = None) -> Meshcat:
     params = MeshcatParams(host="localhost")
     if port is not None:
         params.port = port
-    return Meshcat(params)
+    meshcat = Meshcat(params)
+    # Meshcat's default camera looks at the origin from 6 m away, where a 5 cm box is a few
+    # pixels: look at the table from its corner instead (the camera travels in the recording).
+    meshcat.SetCameraPose(camera_in_world=CAMERA, target_in_world=CAMERA_TARGET)
+    meshcat.SetProperty("/Axes", "visible", False)  # the world triad would hide the arm's base
+    return meshcat
 
 
 def write_html(html: str, path: Path) -> int:

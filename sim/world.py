@@ -27,6 +27,7 @@ from executive_pb.executive.v1 import sim_pb2
 from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.tree import Body
+from pydrake.systems.analysis import InitializeParams
 
 from sim.errors import GraspMissed, NotHolding, ObjectDropped, SimError, UnknownObject, UnknownPlace
 from sim.grasping import Grasp, cube_between_fingers, squared
@@ -104,7 +105,10 @@ class World:
         self._gripper = Sampler(self._gripper_command)
         self._grasp: Grasp | None = None
         if self._station.visualizer is not None:
-            self._station.diagram.ForcedPublish(self._station.context)
+            # A Meshcat may outlive the world it showed (a served cell builds one per run):
+            # clear what an earlier world left there, then draw this one.
+            self._station.visualizer.Delete()
+            self._publish_view()
 
     @classmethod
     def from_scene(cls, name_or_path: str | Path, mode: Mode = Mode.REALITY, **options) -> World:
@@ -357,8 +361,7 @@ class World:
             st.plant.SetPositions(st.plant_context, q)
         st.plant.SetVelocities(st.plant_context, v)
         self._update_kinematic_objects()
-        if st.visualizer is not None:
-            st.diagram.ForcedPublish(st.context)
+        self._publish_view()
 
     def _update_kinematic_objects(self) -> None:
         """A held object follows the grasp frame, unless it is too heavy to carry."""
@@ -465,10 +468,16 @@ class World:
     def recording_html(self) -> str:
         """Stop recording and return a self-contained HTML page that plays it offline."""
         visualizer = self._require_view()
+        self._publish_view()  # the last frame, and the geometry if a restore replaced it
         visualizer.StopRecording()
         visualizer.PublishRecording()
         assert self._meshcat is not None
         return self._meshcat.StaticHtml()
+
+    def _publish_view(self) -> None:
+        """Draw the world as it is now in its Meshcat (the geometry too, when it is missing)."""
+        if self._station.visualizer is not None:
+            self._station.diagram.ForcedPublish(self._station.context)
 
     def _require_view(self):
         if self._station.visualizer is None:
@@ -490,7 +499,12 @@ class World:
         self._set_gripper_command(gripper)
         self._grasp = grasp
         if self._station.simulator is not None:
-            self._station.simulator.Initialize()
+            # A restore continues a run; it does not start one. Initialization events would
+            # also make the Meshcat visualizer delete the cell from its view.
+            self._station.simulator.Initialize(
+                InitializeParams(suppress_initialization_events=True)
+            )
+        self._publish_view()
 
     # --- internals ----------------------------------------------------------------------------
 
