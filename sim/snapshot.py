@@ -1,9 +1,8 @@
-"""World state to and from `executive.v1.WorldSnapshot`. Doubles travel as doubles and free-body
-quaternions raw (not renormalised), so a restore reproduces the state bit for bit."""
+"""A world's state (`sim.state.CellState`) to and from `executive.v1.WorldSnapshot`, and poses to
+and from their messages. Doubles travel as doubles and free-body quaternions raw (not
+renormalised), so a restore reproduces the state bit for bit."""
 
 from __future__ import annotations
-
-from typing import TYPE_CHECKING
 
 import numpy as np
 from executive_pb.executive.v1 import sim_pb2
@@ -12,10 +11,9 @@ from pydrake.math import RigidTransform, RotationMatrix
 
 from sim.errors import SnapshotMismatch
 from sim.grasping import Grasp
+from sim.state import CellState, ObjectState
+from sim.station import Mode
 from sim.trajectory import JointPath
-
-if TYPE_CHECKING:
-    from sim.world import World
 
 
 def pose_to_proto(X: RigidTransform) -> sim_pb2.Pose:
@@ -36,76 +34,77 @@ def _vector(values: np.ndarray) -> sim_pb2.Vector3:
     return sim_pb2.Vector3(x=values[0], y=values[1], z=values[2])
 
 
-def take_snapshot(world: World) -> sim_pb2.WorldSnapshot:
-    st = world.station
-    plant, ctx = st.plant, st.plant_context
-    q, v = plant.GetPositions(ctx), plant.GetVelocities(ctx)
-    arm, fingers = st.arm_q_slice(), st.gripper_q_slice()
+def _array(v: sim_pb2.Vector3) -> np.ndarray:
+    return np.array([v.x, v.y, v.z])
+
+
+def _quaternion(q: sim_pb2.Quaternion) -> np.ndarray:
+    return np.array([q.w, q.x, q.y, q.z])
+
+
+def state_to_proto(state: CellState) -> sim_pb2.WorldSnapshot:
     snap = sim_pb2.WorldSnapshot(
-        scene=world.scene.name,
-        mode=int(world.mode),
-        tick=world.tick,
-        tick_seconds=world.tick_seconds,
-        arm_positions=q[arm].tolist(),
-        arm_velocities=v[arm].tolist(),
-        finger_positions=q[fingers].tolist(),
-        finger_velocities=v[fingers].tolist(),
-        arm_command=world.commands[0].to_proto(),
-        gripper_command=world.commands[1].to_proto(),
+        scene=state.scene,
+        mode=int(state.mode),
+        tick=state.tick,
+        tick_seconds=state.tick_seconds,
+        arm_positions=state.arm_positions.tolist(),
+        arm_velocities=state.arm_velocities.tolist(),
+        finger_positions=state.finger_positions.tolist(),
+        finger_velocities=state.finger_velocities.tolist(),
+        arm_command=state.arm_command.to_proto(),
+        gripper_command=state.gripper_command.to_proto(),
     )
-    for name, body in st.bodies.items():
-        raw = plant.GetPositions(ctx, body.model_instance())  # qw qx qy qz x y z
-        vel = plant.GetVelocities(ctx, body.model_instance())  # wx wy wz vx vy vz
+    for obj in state.objects:
+        w, x, y, z = obj.orientation
         snap.objects.add(
-            name=name,
+            name=obj.name,
             pose=sim_pb2.Pose(
-                position=_vector(raw[4:]),
-                orientation=sim_pb2.Quaternion(w=raw[0], x=raw[1], y=raw[2], z=raw[3]),
+                position=_vector(obj.position),
+                orientation=sim_pb2.Quaternion(w=w, x=x, y=y, z=z),
             ),
-            angular_velocity=_vector(vel[:3]),
-            linear_velocity=_vector(vel[3:]),
+            angular_velocity=_vector(obj.angular_velocity),
+            linear_velocity=_vector(obj.linear_velocity),
         )
-    if world.grasp is not None:
-        snap.grasp.object = world.grasp.name
-        snap.grasp.object_in_gripper.CopyFrom(pose_to_proto(world.grasp.X_GO))
-        snap.grasp.exact_object_in_gripper.extend(world.grasp.X_GO.GetAsMatrix34().ravel())
+    if state.grasp is not None:
+        snap.grasp.object = state.grasp.name
+        snap.grasp.object_in_gripper.CopyFrom(pose_to_proto(state.grasp.X_GO))
+        snap.grasp.exact_object_in_gripper.extend(state.grasp.X_GO.GetAsMatrix34().ravel())
     return snap
 
 
-def restore_snapshot(world: World, snap: sim_pb2.WorldSnapshot) -> None:
-    if snap.scene != world.scene.name or snap.mode != int(world.mode):
-        raise SnapshotMismatch(
-            "snapshot does not fit this world",
-            f"snapshot of {snap.scene!r} in mode {snap.mode}, world {world.scene.name!r} "
-            f"in mode {int(world.mode)}",
-        )
-    if snap.tick_seconds != world.tick_seconds:
-        raise SnapshotMismatch("snapshot has another tick size", f"{snap.tick_seconds} s")
-    names = sorted(o.name for o in snap.objects)
-    if names != sorted(world.object_names()):
-        raise SnapshotMismatch("snapshot has other objects", ", ".join(names))
-    st = world.station
-    plant, ctx = st.plant, st.plant_context
-    q, v = plant.GetPositions(ctx), plant.GetVelocities(ctx)
-    arm, fingers = st.arm_q_slice(), st.gripper_q_slice()
-    q[arm], v[arm] = snap.arm_positions, snap.arm_velocities
-    q[fingers], v[fingers] = snap.finger_positions, snap.finger_velocities
-    plant.SetPositions(ctx, q)
-    plant.SetVelocities(ctx, v)
-    for obj in snap.objects:
-        instance = st.bodies[obj.name].model_instance()
-        o, p = obj.pose.orientation, obj.pose.position
-        plant.SetPositions(ctx, instance, [o.w, o.x, o.y, o.z, p.x, p.y, p.z])
-        w, lin = obj.angular_velocity, obj.linear_velocity
-        plant.SetVelocities(ctx, instance, [w.x, w.y, w.z, lin.x, lin.y, lin.z])
+def state_from_proto(snap: sim_pb2.WorldSnapshot) -> CellState:
+    """The state a snapshot holds; SnapshotMismatch if it names no simulation mode."""
+    try:
+        mode = Mode(snap.mode)
+    except ValueError:
+        raise SnapshotMismatch("snapshot has no simulation mode", f"mode {snap.mode}") from None
     grasp = None
     if snap.grasp.object:
         matrix = np.array(snap.grasp.exact_object_in_gripper).reshape(3, 4)
         X_GO = RigidTransform(RotationMatrix(matrix[:, :3]), matrix[:, 3])
         grasp = Grasp(snap.grasp.object, X_GO)
-    world._resume_at(
-        snap.tick,
-        JointPath.from_proto(snap.arm_command),
-        JointPath.from_proto(snap.gripper_command),
-        grasp,
+    objects = tuple(
+        ObjectState(
+            name=obj.name,
+            position=_array(obj.pose.position),
+            orientation=_quaternion(obj.pose.orientation),
+            angular_velocity=_array(obj.angular_velocity),
+            linear_velocity=_array(obj.linear_velocity),
+        )
+        for obj in snap.objects
+    )
+    return CellState(
+        scene=snap.scene,
+        mode=mode,
+        tick=snap.tick,
+        tick_seconds=snap.tick_seconds,
+        arm_positions=np.array(snap.arm_positions),
+        arm_velocities=np.array(snap.arm_velocities),
+        finger_positions=np.array(snap.finger_positions),
+        finger_velocities=np.array(snap.finger_velocities),
+        objects=objects,
+        arm_command=JointPath.from_proto(snap.arm_command),
+        gripper_command=JointPath.from_proto(snap.gripper_command),
+        grasp=grasp,
     )

@@ -29,12 +29,21 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.tree import Body
 from pydrake.systems.analysis import InitializeParams
 
-from sim.errors import GraspMissed, NotHolding, ObjectDropped, SimError, UnknownObject, UnknownPlace
+from sim.errors import (
+    GraspMissed,
+    NotHolding,
+    ObjectDropped,
+    SimError,
+    SnapshotMismatch,
+    UnknownObject,
+    UnknownPlace,
+)
 from sim.grasping import Grasp, cube_between_fingers, squared
 from sim.models.generate import FINGER_EFFORT, FINGER_TRAVEL
 from sim.planning import ArmPlan, ArmPlanner
 from sim.scene import Place, Scene, SceneObject, load_scene
-from sim.snapshot import restore_snapshot, take_snapshot
+from sim.snapshot import state_from_proto, state_to_proto
+from sim.state import CellState, ObjectState
 from sim.station import N_ARM, Mode, Station, build_station
 from sim.trajectory import JointPath, Sampler
 
@@ -450,16 +459,78 @@ class World:
 
     # --- snapshots, recordings --------------------------------------------------------------
 
+    def state(self) -> CellState:
+        """The whole state as plain data (`set_state` puts it back, bit for bit)."""
+        with self._lock:
+            plant, ctx = self._station.plant, self._station.plant_context
+            q, v = plant.GetPositions(ctx), plant.GetVelocities(ctx)
+            objects = []
+            for name, body in self._station.bodies.items():
+                raw_q = plant.GetPositions(ctx, body.model_instance())  # qw qx qy qz x y z
+                raw_v = plant.GetVelocities(ctx, body.model_instance())  # wx wy wz vx vy vz
+                objects.append(ObjectState(name, raw_q[4:], raw_q[:4], raw_v[:3], raw_v[3:]))
+            return CellState(
+                scene=self.scene.name,
+                mode=self.mode,
+                tick=self._tick,
+                tick_seconds=self.tick_seconds,
+                arm_positions=q[self._arm_slice],
+                arm_velocities=v[self._arm_slice],
+                finger_positions=q[self._finger_slice],
+                finger_velocities=v[self._finger_slice],
+                objects=tuple(objects),
+                arm_command=self._arm_command,
+                gripper_command=self._gripper_command,
+                grasp=self._grasp,
+            )
+
+    def set_state(self, state: CellState) -> None:
+        """Put the world into `state` (taken from a world of the same scene, mode and tick
+        size); stepping on then equals the run it was taken from, bit for bit."""
+        if state.scene != self.scene.name or state.mode != self.mode:
+            raise SnapshotMismatch(
+                "snapshot does not fit this world",
+                f"snapshot of {state.scene!r} in mode {int(state.mode)}, world "
+                f"{self.scene.name!r} in mode {int(self.mode)}",
+            )
+        if state.tick_seconds != self.tick_seconds:
+            raise SnapshotMismatch("snapshot has another tick size", f"{state.tick_seconds} s")
+        names = sorted(obj.name for obj in state.objects)
+        if names != sorted(self.object_names()):
+            raise SnapshotMismatch("snapshot has other objects", ", ".join(names))
+        with self._lock:
+            st = self._station
+            plant, ctx = st.plant, st.plant_context
+            q, v = plant.GetPositions(ctx), plant.GetVelocities(ctx)
+            q[self._arm_slice], v[self._arm_slice] = state.arm_positions, state.arm_velocities
+            q[self._finger_slice] = state.finger_positions
+            v[self._finger_slice] = state.finger_velocities
+            plant.SetPositions(ctx, q)
+            plant.SetVelocities(ctx, v)
+            for obj in state.objects:
+                instance = st.bodies[obj.name].model_instance()
+                plant.SetPositions(ctx, instance, np.concatenate([obj.orientation, obj.position]))
+                plant.SetVelocities(
+                    ctx, instance, np.concatenate([obj.angular_velocity, obj.linear_velocity])
+                )
+            self._tick = state.tick
+            st.context.SetTime(self.time)
+            self._set_arm_command(state.arm_command)
+            self._set_gripper_command(state.gripper_command)
+            self._grasp = state.grasp
+            if st.simulator is not None:
+                # A restore continues a run; it does not start one. Initialization events would
+                # also make the Meshcat visualizer delete the cell from its view.
+                st.simulator.Initialize(InitializeParams(suppress_initialization_events=True))
+            self._publish_view()
+
     def snapshot(self) -> sim_pb2.WorldSnapshot:
         """The whole state as an `executive.v1.WorldSnapshot`."""
-        with self._lock:
-            return take_snapshot(self)
+        return state_to_proto(self.state())
 
     def restore(self, snapshot: sim_pb2.WorldSnapshot) -> None:
-        """Put the world into the state of `snapshot` (taken from a world of the same scene,
-        mode and tick size); stepping on then equals the run it was taken from, bit for bit."""
-        with self._lock:
-            restore_snapshot(self, snapshot)
+        """`set_state` from an `executive.v1.WorldSnapshot`."""
+        self.set_state(state_from_proto(snapshot))
 
     def start_recording(self) -> None:
         visualizer = self._require_view()
@@ -488,23 +559,6 @@ class World:
     def commands(self) -> tuple[JointPath, JointPath]:
         """The arm and gripper commands in force."""
         return self._arm_command, self._gripper_command
-
-    def _resume_at(
-        self, tick: int, arm: JointPath, gripper: JointPath, grasp: Grasp | None
-    ) -> None:
-        """For restoring a snapshot (after the plant state is set): the clock and commands."""
-        self._tick = tick
-        self._station.context.SetTime(self.time)
-        self._set_arm_command(arm)
-        self._set_gripper_command(gripper)
-        self._grasp = grasp
-        if self._station.simulator is not None:
-            # A restore continues a run; it does not start one. Initialization events would
-            # also make the Meshcat visualizer delete the cell from its view.
-            self._station.simulator.Initialize(
-                InitializeParams(suppress_initialization_events=True)
-            )
-        self._publish_view()
 
     # --- internals ----------------------------------------------------------------------------
 

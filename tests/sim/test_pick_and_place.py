@@ -94,3 +94,35 @@ def test_snapshot_of_another_scene_is_refused() -> None:
         world(Mode.FAST_PREVIEW, "sort_boxes").restore(snap)
     with pytest.raises(SnapshotMismatch):
         world(Mode.REALITY).restore(snap)
+
+
+def test_the_plain_state_round_trips_through_its_snapshot_bit_for_bit() -> None:
+    from sim.snapshot import state_from_proto, state_to_proto
+
+    w = world(Mode.REALITY)
+    run(call(w, "sim.pick", sim_pb2.PickParams(object="box")))
+    w.begin_joints(np.array(w.scene.arm_home))
+    w.step(7)  # mid-motion, holding the box
+    state = w.state()
+    assert state.tick == w.tick and state.grasp is not None and state.grasp.name == "box"
+    again = state_from_proto(
+        sim_pb2.WorldSnapshot.FromString(state_to_proto(state).SerializeToString())
+    )
+    assert state_to_proto(again) == state_to_proto(state) == w.snapshot()
+    other = world(Mode.REALITY)
+    other.set_state(again)
+    assert digest(other) == digest(w)
+    other.step(20)
+    w.step(20)
+    assert digest(other) == digest(w)
+
+
+def test_the_snapshot_module_knows_no_world() -> None:
+    import ast
+    from pathlib import Path
+
+    import sim.snapshot
+
+    tree = ast.parse(Path(sim.snapshot.__file__).read_text())
+    imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert "sim.world" not in imported and "sim.state" in imported
