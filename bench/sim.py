@@ -1,28 +1,42 @@
-"""Real-time factor of the pick-and-place demo in each simulation mode.
+"""The simulated cell's speed, measured against its physics.
 
-    python -m bench.sim [--repeat 3] [--record demo.html] [--no-latency]
+    python -m bench.sim [--repeat 3] [--record demo.html] [--no-latency] [--no-served]
 
-Each mode runs the demo (sim.pick then sim.place, the skills called directly on an asyncio
-loop, one tick per step) on a freshly built world; the figure is simulated time / wall time of
-the run (building the world is reported separately). The baseline, measured in the same run,
-is the bare physics: the same REALITY diagram advanced over the same simulated time in one
-`AdvanceTo` call, arm holding still and the box resting on the table, no skills, no planning,
-no per-tick Python. The scene is sim/scenes/pick_and_place.yaml: 10 ms hydroelastic + lagged,
-the CI setting. `--record` also writes a PREVIEW run as a self-contained Meshcat HTML page.
+The baseline, measured in the same run: the bare physics of the demo's motion. The REALITY demo
+(sim.pick then sim.place) is run once through the skills with its commands captured; the same
+REALITY diagram is then advanced through the same commands with one `AdvanceTo` per command (no
+skills, no planning, no per-tick Python), and must end bit-identical to the run. The bare physics
+of the scene at rest (arm still, box on the table) is shown too; contact while the box is held
+costs more than that.
 
-The second table is GetOperation latency over gRPC from a client polling an embedded executive
-while it runs the demo in REALITY (the arm moving), next to the same polling of the same
-executive at rest: the simulator must not stall the server.
+Tables: (1) the demo per mode with the skills called directly on an asyncio loop; (2) the served
+configuration end to end: an `executive serve` child process, CreateOperation, StartOperation
+(scene pick_and_place) and GetOperation polled until SUCCEEDED over gRPC, with the world's
+stepping in the server's worker thread as served; (3) where the wall time of a served REALITY run
+goes (physics, trajectory, grasp checks, checkpoints, log, planning, the rest), measured on an
+embedded executive with timers around those calls; (4) GetOperation latency while the arm moves.
+Goals are ratios to the bare physics of the same motion: served REALITY >= 0.8x, FAST_PREVIEW >=
+20x, PREVIEW >= 5x (without a view). The scene is sim/scenes/pick_and_place.yaml: 10 ms
+hydroelastic + lagged, the CI setting. `--record` also writes a PREVIEW run as a self-contained
+Meshcat HTML page.
 """
 
 from __future__ import annotations
 
 import argparse
 import asyncio
+import contextlib
+import re
 import statistics
+import subprocess
+import sys
+import tempfile
+import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
+import numpy as np
 from executive_pb.executive.v1 import sim_pb2
 from rich.console import Console
 from rich.table import Table
@@ -30,13 +44,17 @@ from rich.table import Table
 from sim.planning import ArmPlanner
 from sim.scene import load_scene
 from sim.station import Mode, build_station
+from sim.trajectory import JointPath
 from sim.view import start_meshcat, write_html
 from sim.world import World
 from skills import SkillContext
 from skills.sim import sim_skills
 
 SCENE = "pick_and_place"
-GOALS = {Mode.REALITY: 10.0, Mode.FAST_PREVIEW: 50.0}
+ROOT = Path(__file__).resolve().parents[1]
+DEMO_TREE = ROOT / "examples" / "pick_and_place.textproto"
+# Ratios to the bare physics of the same motion, measured in the same run.
+GOALS = {"served REALITY": 0.8, "FAST_PREVIEW": 20.0, "PREVIEW": 5.0}
 
 
 async def demo(world: World) -> None:
@@ -49,48 +67,118 @@ async def demo(world: World) -> None:
         await skills[skill_id].execute(params, ctx)
 
 
-class PlanTimer:
-    """Wall time spent in IK planning during a run (wraps the planner's entry points)."""
+class Timers:
+    """Wall time spent in named groups of calls, by wrapping those methods for a while."""
 
-    def __init__(self) -> None:
-        self.seconds = 0.0
-        self._originals = {n: getattr(ArmPlanner, n) for n in ("plan_line", "check_reachable")}
+    def __init__(self, groups: dict[str, list[tuple[type, str]]]) -> None:
+        self.seconds = dict.fromkeys(groups, 0.0)
+        self.calls = dict.fromkeys(groups, 0)
+        self._groups = groups
+        self._originals: list[tuple[type, str, object]] = []
+        self._local = threading.local()
 
-    def __enter__(self) -> PlanTimer:
-        for name, original in self._originals.items():
-
-            def timed(*args, _original=original, **kwargs):
-                started = time.perf_counter()
-                try:
-                    return _original(*args, **kwargs)
-                finally:
-                    self.seconds += time.perf_counter() - started
-
-            setattr(ArmPlanner, name, timed)
+    def __enter__(self) -> Timers:
+        for group, methods in self._groups.items():
+            for owner, name in methods:
+                original = owner.__dict__[name]
+                self._originals.append((owner, name, original))
+                setattr(owner, name, self._timed(group, original))
         return self
 
+    def _timed(self, group: str, original):  # type: ignore[no-untyped-def]
+        timers, local = self, self._local
+
+        def timed(*args, **kwargs):  # type: ignore[no-untyped-def]
+            if getattr(local, "depth", 0):  # nested in a timed call: counted there
+                return original(*args, **kwargs)
+            local.depth = 1
+            started = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                local.depth = 0
+                timers.seconds[group] += time.perf_counter() - started
+                timers.calls[group] += 1
+
+        if asyncio.iscoroutinefunction(original):
+
+            async def timed_async(*args, **kwargs):  # type: ignore[no-untyped-def]
+                started = time.perf_counter()
+                try:
+                    return await original(*args, **kwargs)
+                finally:
+                    timers.seconds[group] += time.perf_counter() - started
+                    timers.calls[group] += 1
+
+            return timed_async
+        return timed
+
     def __exit__(self, *exc: object) -> None:
-        for name, original in self._originals.items():
-            setattr(ArmPlanner, name, original)
+        for owner, name, original in reversed(self._originals):
+            setattr(owner, name, original)
+
+
+def planning_timers() -> Timers:
+    return Timers({"planning": [(ArmPlanner, "plan_line"), (ArmPlanner, "check_reachable")]})
 
 
 def run_mode(mode: Mode, run_in_thread: bool = False) -> dict[str, float]:
     started = time.perf_counter()
     world = World.from_scene(SCENE, mode, run_in_thread=run_in_thread)
     built = time.perf_counter()
-    with PlanTimer() as planning:
+    with planning_timers() as timers:
         asyncio.run(demo(world))
     wall = time.perf_counter() - built
-    return {"build": built - started, "wall": wall, "sim": world.time, "plan": planning.seconds}
+    return {
+        "build": built - started,
+        "wall": wall,
+        "sim": world.time,
+        "plan": timers.seconds["planning"],
+    }
 
 
-def baseline(simulated: float) -> float:
-    """Wall seconds for `simulated` seconds of the bare REALITY diagram in one AdvanceTo."""
+def demo_commands() -> tuple[list[tuple[int, JointPath, JointPath]], int, np.ndarray]:
+    """The REALITY demo's commands as (tick, arm, gripper) at each change, its last tick and
+    its final positions."""
+    changes: list[tuple[int, JointPath, JointPath]] = []
+    world = World.from_scene(SCENE, Mode.REALITY)
+    original = World.step
+
+    def step(self: World, ticks: int = 1) -> None:
+        arm, gripper = self.commands
+        if not changes or changes[-1][1] is not arm or changes[-1][2] is not gripper:
+            changes.append((self.tick, arm, gripper))
+        original(self, ticks)
+
+    World.step = step  # type: ignore[method-assign]
+    try:
+        asyncio.run(demo(world))
+    finally:
+        World.step = original  # type: ignore[method-assign]
+    return changes, world.tick, world.state_vector()
+
+
+def bare_physics(
+    changes: list[tuple[int, JointPath, JointPath]], last_tick: int, expected: np.ndarray | None
+) -> float:
+    """Wall seconds for the bare REALITY diagram through `changes` (one AdvanceTo each); the
+    end state must equal `expected` bit for bit."""
     station = build_station(load_scene(SCENE), Mode.REALITY)
-    assert station.simulator is not None
+    simulator, tick = station.simulator, load_scene(SCENE).settings.tick
+    assert simulator is not None and station.arm_source and station.gripper_source
     started = time.perf_counter()
-    station.simulator.AdvanceTo(simulated, interruptible=False)
-    return time.perf_counter() - started
+    for at, arm, gripper in changes:
+        simulator.AdvanceTo(at * tick, interruptible=False)
+        station.arm_source.UpdateTrajectory(arm.polynomial())
+        station.gripper_source.UpdateTrajectory(gripper.polynomial())
+        station.context.SetTime(station.context.get_time())  # drop outputs cached at this time
+    simulator.AdvanceTo(last_tick * tick, interruptible=False)
+    wall = time.perf_counter() - started
+    plant, ctx = station.plant, station.plant_context
+    if expected is not None:
+        got = np.concatenate([plant.GetPositions(ctx), plant.GetVelocities(ctx)])
+        assert np.array_equal(got, expected), "the bare replay differs from the run"
+    return wall
 
 
 def record(path: Path) -> int:
@@ -99,6 +187,125 @@ def record(path: Path) -> int:
     world.start_recording()
     asyncio.run(demo(world))
     return write_html(world.recording_html(), path)
+
+
+# --- the served configuration -------------------------------------------------------------
+
+
+@contextlib.contextmanager
+def served_executive(db: Path) -> Iterator[str]:
+    """`executive serve` as a child process on a free port; its address."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "executive.cli", "serve", "--db", str(db), "--listen",
+         "127.0.0.1:0"],
+        cwd=ROOT, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    try:
+        assert proc.stdout is not None
+        for raw in proc.stdout:
+            if match := re.search(r"serving on (\S+)", raw.decode()):
+                yield match.group(1)
+                break
+        else:
+            raise RuntimeError("executive serve exited before serving")
+    finally:
+        proc.terminate()
+        proc.wait(30)
+
+
+def served_runs(client, mode: Mode, runs: int) -> list[tuple[float, float]]:  # type: ignore[no-untyped-def]
+    """(wall seconds from StartOperation to SUCCEEDED seen, simulated seconds) per run."""
+    from executive_pb.executive.v1 import sim_pb2_grpc
+
+    from executive_pb.intrinsic.executive.run_metadata_pb2 import RunMetadata
+
+    from executive.client import state_of
+
+    world = sim_pb2_grpc.WorldStub(client.channel)
+    tree = demo_tree()
+    out = []
+    for _ in range(runs):
+        op = client.create(tree)
+        started = time.perf_counter()
+        client.start(op.name, scene_id=SCENE, simulation_mode=int(mode))
+        done = client.wait_for(op.name, lambda o: o.done, timeout=300, poll=0.002)
+        wall = time.perf_counter() - started
+        assert state_of(done) == RunMetadata.SUCCEEDED, f"the served demo ended {state_of(done)}"
+        out.append((wall, world.GetWorld(sim_pb2.GetWorldRequest()).time))
+        client.delete(op.name)
+    return out
+
+
+def demo_tree():  # type: ignore[no-untyped-def]
+    from executive_pb.intrinsic.executive import behavior_tree_pb2
+    from google.protobuf import text_format
+
+    return text_format.Parse(DEMO_TREE.read_text(), behavior_tree_pb2.BehaviorTree())
+
+
+def served(runs: int) -> dict[Mode, tuple[float, float]]:
+    """Median (wall, simulated) of served demo runs per mode."""
+    from executive.client import ExecutiveClient
+
+    results = {}
+    with (
+        tempfile.TemporaryDirectory() as tmp,
+        served_executive(Path(tmp) / "bench.db") as address,
+        ExecutiveClient(address) as client,
+    ):
+        for mode in (Mode.REALITY, Mode.PREVIEW, Mode.FAST_PREVIEW):
+            measured = served_runs(client, mode, runs)
+            results[mode] = (statistics.median(w for w, _ in measured), measured[0][1])
+    return results
+
+
+def split(runs: int) -> tuple[Timers, float, float]:
+    """Where a served REALITY run's wall time goes: timers over `runs` runs on an embedded
+    executive (the served configuration, in this process); (timers, wall, simulated)."""
+    from executive_pb.executive.v1 import sim_pb2_grpc
+
+    from eventstore.sql import SQLRecorder
+    from executive.client import ExecutiveClient
+    from executive.runtime import EmbeddedExecutive, ServeConfig
+    from sim.trajectory import Sampler
+
+    groups = {
+        "physics (World.step)": [(World, "step")],
+        "trajectory (commands, sampling)": [
+            (World, "begin_plan"),
+            (World, "begin_joints"),
+            (World, "begin_gripper"),
+            (Sampler, "position"),
+            (Sampler, "velocity"),
+        ],
+        "grasp checks": [(World, "check_grasp"), (World, "finished"), (World, "finish_close")],
+        "checkpoints (World.snapshot)": [(World, "snapshot")],
+        "log (append)": [(SQLRecorder, "append")],
+        "planning (IK)": [(ArmPlanner, "plan_line"), (ArmPlanner, "check_reachable")],
+        "building the world": [(World, "__init__")],
+    }
+    tree = demo_tree()
+    wall = simulated = 0.0
+    with tempfile.TemporaryDirectory() as tmp:
+        config = ServeConfig(db=Path(tmp) / "bench.db", listen="127.0.0.1:0", scene=SCENE)
+        with (
+            EmbeddedExecutive(config) as embedded,
+            ExecutiveClient(embedded.address) as client,
+            Timers(groups) as timers,
+        ):
+            world = sim_pb2_grpc.WorldStub(client.channel)
+            for _ in range(runs):
+                op = client.create(tree)
+                started = time.perf_counter()
+                client.start(op.name, scene_id=SCENE, simulation_mode=int(Mode.REALITY))
+                client.wait_for(op.name, lambda o: o.done, timeout=300, poll=0.002)
+                wall += time.perf_counter() - started
+                simulated += world.GetWorld(sim_pb2.GetWorldRequest()).time
+                client.delete(op.name)
+    return timers, wall, simulated
+
+
+# --- GetOperation while the arm moves -----------------------------------------------------
 
 
 def _poll(client, name: str, until, out: list[float]) -> None:  # type: ignore[no-untyped-def]
@@ -118,23 +325,16 @@ def latency_while_moving(runs: int = 3) -> tuple[list[float], list[float]]:
     import tempfile
     import threading
 
-    from google.protobuf import text_format
-
     from executive.client import ExecutiveClient
     from executive.runtime import EmbeddedExecutive, ServeConfig
 
-    text = (
-        Path(__file__).resolve().parents[1] / "examples" / "pick_and_place.textproto"
-    ).read_text()
     moving: list[float] = []
     idle: list[float] = []
     with tempfile.TemporaryDirectory() as tmp:
         config = ServeConfig(db=Path(tmp) / "bench.db", listen="127.0.0.1:0", scene=SCENE)
         with EmbeddedExecutive(config) as embedded, ExecutiveClient(embedded.address) as client:
-            from executive_pb.intrinsic.executive import behavior_tree_pb2
-
             for _ in range(runs):
-                op = client.create(text_format.Parse(text, behavior_tree_pb2.BehaviorTree()))
+                op = client.create(demo_tree())
                 client.start(op.name, scene_id=SCENE, simulation_mode=int(Mode.REALITY))
                 done = threading.Event()
                 poller = threading.Thread(target=_poll, args=(client, op.name, done, moving))
@@ -153,58 +353,86 @@ def latency_while_moving(runs: int = 3) -> tuple[list[float], list[float]]:
     return moving, idle
 
 
+def _verdict(label: str, ratio: float) -> str:
+    goal = GOALS.get(label)
+    return "" if goal is None else f"≥ {goal:g}x {'ok' if ratio >= goal else 'MISSED'}"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--repeat", type=int, default=3, help="runs per mode (median taken)")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per figure (median taken)")
     parser.add_argument("--record", type=Path, help="also write a PREVIEW recording here")
     parser.add_argument("--no-latency", action="store_true", help="skip the GetOperation table")
+    parser.add_argument("--no-served", action="store_true", help="skip the served tables")
     args = parser.parse_args()
+    console = Console(width=140)
 
+    changes, last_tick, expected = demo_commands()
+    simulated = last_tick * load_scene(SCENE).settings.tick
+    bare = statistics.median(bare_physics(changes, last_tick, expected) for _ in range(args.repeat))
+    still = statistics.median(
+        bare_physics(changes[:1], last_tick, None) for _ in range(args.repeat)
+    )
+
+    table = Table(title=f"pick-and-place demo ({simulated:.2f} s simulated), scene {SCENE}, "
+                        f"median of {args.repeat}")  # fmt: skip
+    for column in ("", "wall s", "real-time factor", "vs bare physics", "planning s", "goal"):
+        table.add_column(column, justify="right" if column else "left")
+    table.add_row("baseline: bare physics of the same motion", f"{bare:.3f}",
+                  f"{simulated / bare:.1f}x", "1.00x", "-", "")  # fmt: skip
+    table.add_row("bare physics at rest (for reference)", f"{still:.3f}",
+                  f"{simulated / still:.1f}x", f"{bare / still:.2f}x", "-", "")  # fmt: skip
     rows = [
-        ("REALITY", Mode.REALITY, False),
+        ("REALITY, skills on the loop", Mode.REALITY, False),
         ("REALITY, stepping in a thread", Mode.REALITY, True),
-        ("PREVIEW (no view attached)", Mode.PREVIEW, False),
+        ("PREVIEW", Mode.PREVIEW, False),
         ("FAST_PREVIEW", Mode.FAST_PREVIEW, False),
     ]
-    table = Table(title=f"pick-and-place demo, scene {SCENE} (median of {args.repeat})")
-    for column in (
-        "mode",
-        "simulated s",
-        "wall s",
-        "real-time factor",
-        "planning s",
-        "build s",
-        "goal",
-    ):
-        table.add_column(column, justify="right" if column != "mode" else "left")
-    simulated = 0.0
     for label, mode, threaded in rows:
         runs = [run_mode(mode, threaded) for _ in range(args.repeat)]
         wall = statistics.median(r["wall"] for r in runs)
-        simulated = runs[0]["sim"]
-        goal = GOALS.get(mode) if not threaded else None
-        rtf = simulated / wall
-        verdict = "" if goal is None else f"≥ {goal:g}x {'ok' if rtf >= goal else 'MISSED'}"
         table.add_row(
             label,
-            f"{simulated:.2f}",
             f"{wall:.3f}",
-            f"{rtf:.1f}x",
+            f"{simulated / wall:.1f}x",
+            f"{bare / wall:.2f}x",
             f"{statistics.median(r['plan'] for r in runs):.3f}",
-            f"{statistics.median(r['build'] for r in runs):.3f}",
-            verdict,
+            _verdict(label, bare / wall),
         )
-    base = statistics.median(baseline(simulated) for _ in range(args.repeat))
-    table.add_row(
-        "baseline: bare physics, one AdvanceTo",
-        f"{simulated:.2f}",
-        f"{base:.3f}",
-        f"{simulated / base:.1f}x",
-        "-",
-        "-",
-        "",
-    )
-    Console(width=130).print(table)
+    if not args.no_served:
+        for mode, (wall, sim_s) in served(args.repeat).items():
+            label = f"served {mode.name}"
+            table.add_row(
+                f"{label} (executive serve, gRPC: StartOperation to SUCCEEDED)",
+                f"{wall:.3f}",
+                f"{sim_s / wall:.1f}x",
+                f"{bare / wall:.2f}x",
+                "",
+                _verdict(label, bare / wall),
+            )
+    console.print(table)
+
+    if not args.no_served:
+        timers, wall, sim_total = split(args.repeat)
+        ticks = sim_total / load_scene(SCENE).settings.tick
+        cost = Table(title=f"where a served REALITY run's wall time goes "
+                           f"(embedded executive, {args.repeat} runs)")  # fmt: skip
+        for column in ("", "calls", "s per run", "µs per tick", "share"):
+            cost.add_column(column, justify="right" if column else "left")
+        accounted = 0.0
+        for group, seconds in timers.seconds.items():
+            accounted += seconds
+            cost.add_row(group, str(timers.calls[group] // args.repeat),
+                         f"{seconds / args.repeat:.3f}", f"{seconds / ticks * 1e6:.0f}",
+                         f"{seconds / wall:.0%}")  # fmt: skip
+        rest = wall - accounted
+        cost.add_row("the rest (event loop, gRPC, thread hand-offs, engine)", "",
+                     f"{rest / args.repeat:.3f}", f"{rest / ticks * 1e6:.0f}",
+                     f"{rest / wall:.0%}")  # fmt: skip
+        cost.add_row("bare physics of the same motion", "", f"{bare:.3f}",
+                     f"{bare / (ticks / args.repeat) * 1e6:.0f}", "")  # fmt: skip
+        console.print(cost)
+
     if not args.no_latency:
         moving, idle = latency_while_moving(args.repeat)
         lat = Table(title="GetOperation over gRPC while the arm moves (REALITY demo)")
@@ -214,7 +442,7 @@ def main() -> None:
             p50, p99, worst = _quantiles(ms)
             lat.add_row(label, str(len(ms)), f"{p50:.2f}", f"{p99:.2f}", f"{worst:.1f}")
         ratio = _quantiles(moving)[1] / _quantiles(idle)[1]
-        Console(width=130).print(lat)
+        console.print(lat)
         print(f"p99 moving / at rest: {ratio:.2f} (goal: moving p99 well under 50 ms)")
     if args.record:
         size = record(args.record)

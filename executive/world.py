@@ -67,7 +67,14 @@ class WorldHost:
         with self._lock:
             if scene_id:
                 self._scene, self._mode = scene_id, mode
-                self._world = self._build(mode)
+                scene = load_scene(self._scene_path())
+                world = self._world
+                if world is not None and world.mode == mode and world.scene == scene:
+                    # The same scene file in the same mode: put the built world back to the
+                    # scene's start (a second or more to build; exactly the same state).
+                    world.reset()
+                else:
+                    self._world = self._build(mode, scene)
             elif self._world is None or self._world.mode != mode:
                 carried = self._world.current_scene(self._world.scene.name) if self._world else None
                 self._mode = mode
@@ -76,6 +83,7 @@ class WorldHost:
                     if carried is not None
                     else self._build(mode)
                 )
+            assert self._world is not None
             return self._world
 
     def restore(self, snapshot: sim_pb2.WorldSnapshot) -> World:
@@ -106,11 +114,15 @@ class WorldHost:
             self._world = self._build(self._mode)
             return self._world
 
-    def _build(self, mode: Mode) -> World:
+    def _scene_path(self) -> Path:
         path = Path(self._scene)
         if path.suffix not in (".yaml", ".yml"):
             path = self._scenes_dir / f"{self._scene}.yaml"
-        return World(load_scene(path), mode, **self._world_options(mode))  # type: ignore[arg-type]
+        return path
+
+    def _build(self, mode: Mode, scene: Scene | None = None) -> World:
+        scene = scene or load_scene(self._scene_path())
+        return World(scene, mode, **self._world_options(mode))  # type: ignore[arg-type]
 
     def _world_options(self, mode: Mode) -> dict[str, object]:
         if mode is Mode.FAST_PREVIEW:  # no view, as fast as possible

@@ -113,6 +113,7 @@ class World:
         self._arm = Sampler(self._arm_command)
         self._gripper = Sampler(self._gripper_command)
         self._grasp: Grasp | None = None
+        self._initial = self.state()
         if self._station.visualizer is not None:
             # A Meshcat may outlive the world it showed (a served cell builds one per run):
             # clear what an earlier world left there, then draw this one.
@@ -342,14 +343,39 @@ class World:
     # --- stepping ---------------------------------------------------------------------------
 
     def step(self, ticks: int = 1) -> None:
-        """Advance `ticks` ticks, synchronously (about a millisecond per tick in REALITY)."""
+        """Advance `ticks` ticks, synchronously (about a millisecond per tick in REALITY). A
+        kinematic world computes only the last of them: its state is a function of the time
+        (see `step_motion` for when that holds)."""
         with self._lock:
+            if self._station.simulator is None:
+                self._tick += ticks
+                self._kinematic_step()
+                return
             for _ in range(ticks):
                 self._tick += 1
-                if self._station.simulator is not None:
-                    self._station.simulator.AdvanceTo(self.time, interruptible=False)
-                else:
-                    self._kinematic_step()
+                self._station.simulator.AdvanceTo(self.time, interruptible=False)
+
+    def step_motion(self, motion: Motion) -> None:
+        """Advance `motion`: one tick, or, where no tick between now and its end can matter,
+        straight to its end. That is a kinematic world with no view and no pacing whose held
+        object (if any) follows the gripper: each tick's state is then a function of that
+        tick's time alone (the commands in force, the grasp, the objects at rest), so the end
+        state is the one tick-by-tick stepping reaches, bit for bit, for a fraction of the
+        cost. A held object too heavy to carry stays behind tick by tick (ObjectDropped is
+        raised at the tick it leaves the grasp), so then the world steps each tick."""
+        grasp = self._grasp
+        jump = (
+            self.mode.kinematic
+            and self._station.visualizer is None
+            and self.realtime_rate <= 0
+            and (grasp is None or self.can_hold(grasp.name))
+        )
+        self.step(max(motion.end_tick - self._tick, 1) if jump else 1)
+
+    def reset(self) -> None:
+        """Back to the scene's initial state, as if freshly built (a served cell reuses its
+        world for the next run of the same scene rather than building the diagram again)."""
+        self.set_state(self._initial)
 
     def _kinematic_step(self) -> None:
         st = self._station

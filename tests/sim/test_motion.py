@@ -27,9 +27,10 @@ async def cancel_after(ticks: int, w, skill_id: str, params) -> int:
     return asked_at
 
 
-@pytest.mark.parametrize("mode", [Mode.REALITY, Mode.FAST_PREVIEW], ids=lambda m: m.name)
+@pytest.mark.parametrize("mode", [Mode.REALITY, Mode.PREVIEW], ids=lambda m: m.name)
 def test_cancel_mid_motion_stops_the_arm_within_a_tick(mode: Mode) -> None:
-    w = world(mode)
+    # PREVIEW paced (as when watched) steps tick by tick; unpaced it jumps to a motion's end.
+    w = world(mode, realtime_rate=20.0) if mode.kinematic else world(mode)
     params = sim_pb2.MoveJointsParams(positions=[0.8, 0.6, 0.0, 1.2, 0.0, 1.0, 0.0])
     asked_at = run(cancel_after(30, w, "sim.move_joints", params))
     assert w.tick - asked_at <= 1
@@ -43,6 +44,27 @@ def test_cancel_mid_motion_stops_the_arm_within_a_tick(mode: Mode) -> None:
         np.testing.assert_array_equal(w.arm_positions(), q_stop)
     else:
         assert moving > 0.05  # the stop was mid-motion, not after it
+
+
+@pytest.mark.parametrize("run_in_thread", [False, True], ids=["inline", "thread"])
+def test_fast_preview_computes_each_motion_at_once_and_cancels_between_motions(
+    run_in_thread: bool,
+) -> None:
+    w = world(Mode.FAST_PREVIEW, run_in_thread=run_in_thread)
+    ctx = context(w, "sim.pick")
+    stepped: list[int] = []
+    original = w.step
+
+    def step(ticks: int = 1) -> None:
+        stepped.append(ticks)
+        original(ticks)
+        ctx.cancel_requested.set()  # asked during the first motion
+
+    w.step = step  # type: ignore[method-assign]
+    with pytest.raises(SkillCanceled):
+        run(call(w, "sim.pick", sim_pb2.PickParams(object="box"), ctx))
+    # The open-gripper motion (0.65 s) was computed in one step, then the pick stopped.
+    assert stepped == [65] and w.tick == 65
 
 
 def test_stepping_in_a_worker_thread_gives_the_same_result() -> None:

@@ -126,3 +126,38 @@ def test_the_snapshot_module_knows_no_world() -> None:
     tree = ast.parse(Path(sim.snapshot.__file__).read_text())
     imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
     assert "sim.world" not in imported and "sim.state" in imported
+
+
+@pytest.mark.parametrize("mode", [Mode.REALITY, Mode.FAST_PREVIEW], ids=lambda m: m.name)
+def test_a_served_cell_reuses_its_world_for_the_same_scene_bit_identically(
+    finished, mode: Mode
+) -> None:
+    from executive.world import WorldHost
+
+    host = WorldHost("pick_and_place", run_in_thread=True)
+    first = host.prepare("pick_and_place", int(mode))
+    run(pick_and_place(first))
+    again = host.prepare("pick_and_place", int(mode))
+    assert again is first and again.tick == 0  # reset, not rebuilt
+    run(pick_and_place(again))
+    assert digest(again) == digest(finished[mode][0])
+    assert host.prepare("sort_boxes", int(mode)) is not first  # another scene: built anew
+
+
+def test_a_kinematic_motion_jumps_to_its_end_exactly_as_ticks_would() -> None:
+    from sim.driver import run_motion
+
+    jumped, ticked = world(Mode.FAST_PREVIEW), world(Mode.FAST_PREVIEW)
+    run(call(jumped, "sim.pick", sim_pb2.PickParams(object="box")))
+    run(call(ticked, "sim.pick", sim_pb2.PickParams(object="box")))
+    for w, one_tick_at_a_time in ((jumped, False), (ticked, True)):
+        motion = w.begin_joints(np.array(w.scene.arm_home))
+        steps = 0
+        while not w.finished(motion):
+            w.step() if one_tick_at_a_time else w.step_motion(motion)
+            steps += 1
+        assert steps == (motion.end_tick - (w.tick - steps) if one_tick_at_a_time else 1)
+    assert digest(jumped) == digest(ticked) and jumped.holding == "box"
+    run(run_motion(jumped, jumped.begin_gripper(close=False)))  # through the driver too
+    run(run_motion(ticked, ticked.begin_gripper(close=False)))
+    assert digest(jumped) == digest(ticked)
