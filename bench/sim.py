@@ -26,6 +26,8 @@ from __future__ import annotations
 import argparse
 import asyncio
 import contextlib
+import dataclasses
+import gc
 import re
 import statistics
 import subprocess
@@ -33,7 +35,7 @@ import sys
 import tempfile
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +43,7 @@ from executive_pb.executive.v1 import sim_pb2
 from rich.console import Console
 from rich.table import Table
 
-from sim.planning import ArmPlanner
+from sim.planning import ArmPlanner, forget_solutions
 from sim.scene import load_scene
 from sim.station import Mode, build_station
 from sim.trajectory import JointPath
@@ -65,6 +67,17 @@ async def demo(world: World) -> None:
     ]:
         ctx = SkillContext(call_id="bench", skill_id=skill_id, world=world)
         await skills[skill_id].execute(params, ctx)
+
+
+@dataclasses.dataclass(frozen=True)
+class Sample:
+    wall: float
+    simulated: float
+    bare: float  # the bare physics of the same motion, measured just before
+
+    @property
+    def ratio(self) -> float:
+        return self.bare / self.wall
 
 
 class Timers:
@@ -122,9 +135,9 @@ def planning_timers() -> Timers:
     return Timers({"planning": [(ArmPlanner, "plan_line"), (ArmPlanner, "check_reachable")]})
 
 
-def run_mode(mode: Mode, run_in_thread: bool = False) -> dict[str, float]:
+def run_mode(mode: Mode, run_in_thread: bool = False, **options: object) -> dict[str, float]:
     started = time.perf_counter()
-    world = World.from_scene(SCENE, mode, run_in_thread=run_in_thread)
+    world = World.from_scene(SCENE, mode, run_in_thread=run_in_thread, **options)
     built = time.perf_counter()
     with planning_timers() as timers:
         asyncio.run(demo(world))
@@ -213,10 +226,10 @@ def served_executive(db: Path) -> Iterator[str]:
         proc.wait(30)
 
 
-def served_runs(client, mode: Mode, runs: int) -> list[tuple[float, float]]:  # type: ignore[no-untyped-def]
-    """(wall seconds from StartOperation to SUCCEEDED seen, simulated seconds) per run."""
+def served_runs(client, mode: Mode, runs: int, bare: Callable[[], float]) -> list[Sample]:  # type: ignore[no-untyped-def]
+    """Per run: wall seconds from StartOperation to SUCCEEDED seen, simulated seconds, and the
+    bare physics measured just before."""
     from executive_pb.executive.v1 import sim_pb2_grpc
-
     from executive_pb.intrinsic.executive.run_metadata_pb2 import RunMetadata
 
     from executive.client import state_of
@@ -225,13 +238,14 @@ def served_runs(client, mode: Mode, runs: int) -> list[tuple[float, float]]:  # 
     tree = demo_tree()
     out = []
     for _ in range(runs):
+        baseline = bare()
         op = client.create(tree)
         started = time.perf_counter()
         client.start(op.name, scene_id=SCENE, simulation_mode=int(mode))
         done = client.wait_for(op.name, lambda o: o.done, timeout=300, poll=0.002)
         wall = time.perf_counter() - started
         assert state_of(done) == RunMetadata.SUCCEEDED, f"the served demo ended {state_of(done)}"
-        out.append((wall, world.GetWorld(sim_pb2.GetWorldRequest()).time))
+        out.append(Sample(wall, world.GetWorld(sim_pb2.GetWorldRequest()).time, baseline))
         client.delete(op.name)
     return out
 
@@ -243,8 +257,9 @@ def demo_tree():  # type: ignore[no-untyped-def]
     return text_format.Parse(DEMO_TREE.read_text(), behavior_tree_pb2.BehaviorTree())
 
 
-def served(runs: int) -> dict[Mode, tuple[float, float]]:
-    """Median (wall, simulated) of served demo runs per mode."""
+def served(runs: int, bare: Callable[[], float]) -> dict[Mode, list[Sample]]:
+    """Served demo runs per mode, on one `executive serve` (the first run of each mode builds
+    its world and solves its IK; the later ones reuse both)."""
     from executive.client import ExecutiveClient
 
     results = {}
@@ -254,8 +269,7 @@ def served(runs: int) -> dict[Mode, tuple[float, float]]:
         ExecutiveClient(address) as client,
     ):
         for mode in (Mode.REALITY, Mode.PREVIEW, Mode.FAST_PREVIEW):
-            measured = served_runs(client, mode, runs)
-            results[mode] = (statistics.median(w for w, _ in measured), measured[0][1])
+            results[mode] = served_runs(client, mode, runs, bare)
     return results
 
 
@@ -358,6 +372,14 @@ def _verdict(label: str, ratio: float) -> str:
     return "" if goal is None else f"≥ {goal:g}x {'ok' if ratio >= goal else 'MISSED'}"
 
 
+def _row(table: Table, label: str, samples: list[Sample], goal: str, plan: str = "") -> None:
+    wall = statistics.median(s.wall for s in samples)
+    ratio = statistics.median(s.ratio for s in samples)
+    simulated = samples[0].simulated
+    table.add_row(label, f"{wall:.3f}", f"{simulated / wall:.1f}x", f"{ratio:.2f}x", plan,
+                  _verdict(goal, ratio))  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--repeat", type=int, default=3, help="runs per figure (median taken)")
@@ -369,68 +391,80 @@ def main() -> None:
 
     changes, last_tick, expected = demo_commands()
     simulated = last_tick * load_scene(SCENE).settings.tick
-    bare = statistics.median(bare_physics(changes, last_tick, expected) for _ in range(args.repeat))
-    still = statistics.median(
-        bare_physics(changes[:1], last_tick, None) for _ in range(args.repeat)
-    )
 
-    table = Table(title=f"pick-and-place demo ({simulated:.2f} s simulated), scene {SCENE}, "
-                        f"median of {args.repeat}")  # fmt: skip
+    def bare() -> float:
+        return bare_physics(changes, last_tick, expected)
+
+    title = (
+        f"pick-and-place demo ({simulated:.2f} s simulated), scene {SCENE}, median of "
+        f"{args.repeat}; each run's ratio is to the bare physics measured just before it"
+    )
+    table = Table(title=title)
     for column in ("", "wall s", "real-time factor", "vs bare physics", "planning s", "goal"):
         table.add_column(column, justify="right" if column else "left")
-    table.add_row("baseline: bare physics of the same motion", f"{bare:.3f}",
-                  f"{simulated / bare:.1f}x", "1.00x", "-", "")  # fmt: skip
-    table.add_row("bare physics at rest (for reference)", f"{still:.3f}",
-                  f"{simulated / still:.1f}x", f"{bare / still:.2f}x", "-", "")  # fmt: skip
+    baseline = [Sample(bare(), simulated, 0.0) for _ in range(args.repeat)]
+    at_rest = [bare_physics(changes[:1], last_tick, None) for _ in range(args.repeat)]
+    table.add_row("baseline: bare physics of the same motion",
+                  f"{statistics.median(s.wall for s in baseline):.3f}",
+                  f"{simulated / statistics.median(s.wall for s in baseline):.1f}x", "1.00x",
+                  "-", "")  # fmt: skip
+    table.add_row("bare physics at rest (for reference)", f"{statistics.median(at_rest):.3f}",
+                  f"{simulated / statistics.median(at_rest):.1f}x", "", "-", "")  # fmt: skip
     rows = [
-        ("REALITY, skills on the loop", Mode.REALITY, False),
-        ("REALITY, stepping in a thread", Mode.REALITY, True),
-        ("PREVIEW", Mode.PREVIEW, False),
-        ("FAST_PREVIEW", Mode.FAST_PREVIEW, False),
+        ("REALITY, skills on the loop", Mode.REALITY, False, False),
+        ("REALITY, stepping in a thread", Mode.REALITY, True, False),
+        ("PREVIEW (no view)", Mode.PREVIEW, False, True),
+        ("FAST_PREVIEW, IK solved afresh", Mode.FAST_PREVIEW, False, True),
+        ("FAST_PREVIEW, run again (IK remembered)", Mode.FAST_PREVIEW, False, False),
     ]
-    for label, mode, threaded in rows:
-        runs = [run_mode(mode, threaded) for _ in range(args.repeat)]
-        wall = statistics.median(r["wall"] for r in runs)
-        table.add_row(
-            label,
-            f"{wall:.3f}",
-            f"{simulated / wall:.1f}x",
-            f"{bare / wall:.2f}x",
-            f"{statistics.median(r['plan'] for r in runs):.3f}",
-            _verdict(label, bare / wall),
-        )
+    for label, mode, threaded, afresh in rows:
+        samples, plans = [], []
+        for _ in range(args.repeat):
+            if afresh:
+                forget_solutions()
+            before = bare()
+            run = run_mode(mode, threaded)
+            samples.append(Sample(run["wall"], run["sim"], before))
+            plans.append(run["plan"])
+        goal = label.split(",")[0].split(" (")[0]
+        _row(table, label, samples, goal, f"{statistics.median(plans):.3f}")
+    meshcat = start_meshcat()
+    viewed = [run_mode(Mode.PREVIEW, meshcat=meshcat) for _ in range(args.repeat)]
+    wall = statistics.median(r["wall"] for r in viewed)
+    rtf = simulated / wall
+    table.add_row("PREVIEW with a Meshcat view (unpaced)", f"{wall:.3f}", f"{rtf:.1f}x", "",
+                  "", f"≥ 1x real time {'ok' if rtf >= 1 else 'MISSED'}")  # fmt: skip
+    del meshcat
+    gc.collect()  # Meshcat must be dropped on the thread that made it
     if not args.no_served:
-        for mode, (wall, sim_s) in served(args.repeat).items():
-            label = f"served {mode.name}"
-            table.add_row(
-                f"{label} (executive serve, gRPC: StartOperation to SUCCEEDED)",
-                f"{wall:.3f}",
-                f"{sim_s / wall:.1f}x",
-                f"{bare / wall:.2f}x",
-                "",
-                _verdict(label, bare / wall),
-            )
+        for mode, samples in served(args.repeat + 1, bare).items():
+            name = f"served {mode.name}"
+            _row(table, f"{name}, first run (builds the world, solves IK)", samples[:1], "")
+            _row(table, f"{name}, later runs", samples[1:], name)
     console.print(table)
+    print("served: an `executive serve` child process, CreateOperation, then StartOperation to "
+          "SUCCEEDED seen by GetOperation (polled every 2 ms) over gRPC")  # fmt: skip
 
     if not args.no_served:
         timers, wall, sim_total = split(args.repeat)
         ticks = sim_total / load_scene(SCENE).settings.tick
-        cost = Table(title=f"where a served REALITY run's wall time goes "
-                           f"(embedded executive, {args.repeat} runs)")  # fmt: skip
-        for column in ("", "calls", "s per run", "µs per tick", "share"):
+        title = (
+            f"where a served REALITY run's wall time goes (embedded executive, {args.repeat} "
+            f"runs, the first builds the world)"
+        )
+        cost = Table(title=title)
+        for column in ("", "calls per run", "s per run", "µs per tick", "share"):
             cost.add_column(column, justify="right" if column else "left")
         accounted = 0.0
         for group, seconds in timers.seconds.items():
             accounted += seconds
-            cost.add_row(group, str(timers.calls[group] // args.repeat),
+            cost.add_row(group, f"{timers.calls[group] / args.repeat:.0f}",
                          f"{seconds / args.repeat:.3f}", f"{seconds / ticks * 1e6:.0f}",
                          f"{seconds / wall:.0%}")  # fmt: skip
         rest = wall - accounted
         cost.add_row("the rest (event loop, gRPC, thread hand-offs, engine)", "",
                      f"{rest / args.repeat:.3f}", f"{rest / ticks * 1e6:.0f}",
                      f"{rest / wall:.0%}")  # fmt: skip
-        cost.add_row("bare physics of the same motion", "", f"{bare:.3f}",
-                     f"{bare / (ticks / args.repeat) * 1e6:.0f}", "")  # fmt: skip
         console.print(cost)
 
     if not args.no_latency:

@@ -8,11 +8,17 @@ seed. Two retries keep plans both feasible and deterministic:
   goal is also solved in that variant, and the plan with less joint motion wins (otherwise
   joint 7 runs into its limit on some placements);
 * seeded perturbation: a failed solve is retried from seeds perturbed by a fixed-seed RNG.
+
+A solve is a pure function of its inputs (the goal, the seed, the initial guess; the robot
+model is the same for every planner), so its answers are remembered process-wide: a preview run
+again from the same scene plans in microseconds, with bit-identical knots.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import threading
+from collections import OrderedDict
 from collections.abc import Sequence
 
 import numpy as np
@@ -29,6 +35,15 @@ POSITION_TOLERANCE = 1e-3
 ORIENTATION_TOLERANCE = 1e-2
 PERTURBED_RETRIES = 4
 FLIP = RotationMatrix.MakeZRotation(np.pi)
+SOLVED_KEPT = 4096  # IK answers remembered (about 200 bytes each)
+_SOLVED: OrderedDict[tuple[bytes, bytes, bytes], np.ndarray | None] = OrderedDict()
+_SOLVED_LOCK = threading.Lock()
+
+
+def forget_solutions() -> None:
+    """Drop the remembered IK answers (for measuring planning from scratch)."""
+    with _SOLVED_LOCK:
+        _SOLVED.clear()
 
 
 def top_down(yaw: float) -> RotationMatrix:
@@ -67,12 +82,13 @@ class ArmPlanner:
 
     def solve(self, X_WG: RigidTransform, q_seed: np.ndarray) -> np.ndarray | None:
         """Arm joints putting the grasp frame at `X_WG`, near `q_seed`; None if none found."""
-        rng = np.random.default_rng(0)  # fixed seed: retries stay deterministic
+        rng = None
         for attempt in range(PERTURBED_RETRIES + 1):
             guess = q_seed.copy()
             if attempt:
+                rng = rng or np.random.default_rng(0)  # fixed seed: retries stay deterministic
                 guess += rng.normal(scale=0.2 * attempt, size=N_ARM)
-            q = self._solve_once(X_WG, q_seed, guess)
+            q = self._remembered_solve(X_WG, q_seed, guess)
             if q is not None:
                 return q
         return None
@@ -136,6 +152,22 @@ class ArmPlanner:
             seed = q
         knots.append(q_goal)
         return np.array(knots)
+
+    def _remembered_solve(
+        self, X_WG: RigidTransform, q_seed: np.ndarray, guess: np.ndarray
+    ) -> np.ndarray | None:
+        key = (X_WG.GetAsMatrix34().tobytes(), q_seed.tobytes(), guess.tobytes())
+        with _SOLVED_LOCK:
+            if key in _SOLVED:
+                _SOLVED.move_to_end(key)
+                q = _SOLVED[key]
+                return None if q is None else q.copy()
+        q = self._solve_once(X_WG, q_seed, guess)
+        with _SOLVED_LOCK:
+            _SOLVED[key] = None if q is None else q.copy()
+            while len(_SOLVED) > SOLVED_KEPT:
+                _SOLVED.popitem(last=False)
+        return q
 
     def _solve_once(
         self, X_WG: RigidTransform, q_seed: np.ndarray, guess: np.ndarray
