@@ -6,8 +6,13 @@ seeded, so the same scene, mode and commands give a bit-identical final state, a
 (`snapshot()` / `restore()`) taken at any tick continues exactly like the uninterrupted run.
 
 Modes: REALITY steps a discrete MultibodyPlant with contact (the grasp holds by friction);
-PREVIEW and FAST_PREVIEW never step the plant but write each tick's commanded positions into
-its context, fingers stop at the object between them and a grasped object follows the gripper.
+PREVIEW and FAST_PREVIEW never step the plant but write the commanded positions of the tick
+into its context, fingers stop at the object between them and a grasped object follows the
+gripper. That state is a function of the tick's time, so without a view a motion's end is
+computed at once (`step_motion`).
+
+The whole state is plain data (`state()` / `set_state()`, a `sim.state.CellState`);
+`snapshot()` / `restore()` carry it as an `executive.v1.WorldSnapshot` (`sim.snapshot`).
 
 Motions are started with `begin_*` (which returns a `Motion`) and then stepped by the caller,
 one short synchronous `step()` per tick, until `finished(motion)`; `sim.driver.run_motion` does

@@ -75,20 +75,24 @@ def check_recording(page, html: Path, name: str, tmp_path: Path) -> None:  # typ
     assert end.box_moved_from(start) > MOVED_PX, (start.centres, end.centres)
 
 
-def test_the_demo_page_and_a_recording_of_a_kinematic_run_show_the_cell(tmp_path: Path) -> None:
-    db = str(tmp_path / "demo.db")
-    demo_html, preview_html = tmp_path / "demo.html", tmp_path / "preview.html"
+def test_the_demo_page_shows_the_cell(tmp_path: Path) -> None:
     # What `make demo` does: a REALITY run, its page written from the log.
-    executive("run", str(DEMO), "--db", db, "--scene", "pick_and_place", "--recording",
-              str(demo_html), cwd=tmp_path)  # fmt: skip
+    html = tmp_path / "demo.html"
+    executive("run", str(DEMO), "--db", str(tmp_path / "demo.db"), "--scene", "pick_and_place",
+              "--recording", str(html), cwd=tmp_path)  # fmt: skip
+    with browser_page() as page:
+        check_recording(page, html, "demo", tmp_path)
+
+
+def test_the_recording_of_a_past_kinematic_run_shows_the_cell(tmp_path: Path) -> None:
+    db, html = str(tmp_path / "preview.db"), tmp_path / "preview.html"
     out = executive("run", str(DEMO), "--db", db, "--scene", "pick_and_place",
                     "--sim-mode", "fast-preview", cwd=tmp_path)  # fmt: skip
     operation = re.search(r"SUCCEEDED (\S+)", out)
     assert operation is not None, out
-    executive("recording", operation.group(1), "--db", db, "-o", str(preview_html), cwd=tmp_path)
+    executive("recording", operation.group(1), "--db", db, "-o", str(html), cwd=tmp_path)
     with browser_page() as page:
-        check_recording(page, demo_html, "demo", tmp_path)
-        check_recording(page, preview_html, "recording-fast-preview", tmp_path)
+        check_recording(page, html, "recording-fast-preview", tmp_path)
 
 
 def test_the_live_view_of_a_served_cell_shows_the_run(tmp_path: Path) -> None:
