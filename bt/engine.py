@@ -600,7 +600,7 @@ class Engine:
                 ),
             )
             return
-        call_id = f"call-{len(self.state.calls) + 1}"
+        call_id = f"call-{self.state.calls_started + 1}"
         self.emit(
             ev.SkillCallStarted(
                 call_id=call_id,

@@ -80,6 +80,7 @@ class SkillCall:
     result: any_pb2.Any | None = None
     status: ExtendedStatus | None = None
     timed_out: bool = False
+    attempt: int = 1  # re-runs of an interrupted call (SkillCallRetried) count up
 
     @property
     def in_flight(self) -> bool:
@@ -99,6 +100,10 @@ class TreeState:
     # means the next node selected becomes the scope.
     step_over: NodeKey | None = None
     step_over_pending: bool = False
+    # Calls started over the stream's whole life, resets included: call ids are numbered
+    # from it, so an id is never reused and a late result of a call from before a reset
+    # cannot be taken for a new call's.
+    calls_started: int = 0
 
     @classmethod
     def initial(cls, index: TreeIndex) -> TreeState:
@@ -171,6 +176,7 @@ def _call_started(state: TreeState, index: TreeIndex, e: ev.SkillCallStarted) ->
     params = any_pb2.Any()
     params.CopyFrom(e.parameters)
     state.calls[e.call_id] = SkillCall(e.call_id, key, e.skill_id, params)
+    state.calls_started += 1
     rt = state.nodes[key]
     rt.call_id = e.call_id
     rt.task_state = TaskState.RUNNING

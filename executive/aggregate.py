@@ -80,6 +80,8 @@ class OperationState:
     # The cell may not be in the state the log ends with (after a restart or in a fork): the
     # next resume puts it back to `world_checkpoint` first.
     world_stale: bool = False
+    # The world was loaded for this start (the START checkpoint is in the log).
+    world_prepared: bool = False
     history: list[int] = field(default_factory=list)  # every state the stream recorded
 
     @property
@@ -114,6 +116,7 @@ def _named(s: OperationState, e: ev.OperationCreated) -> None:
 def _started(s: OperationState, e: ev.OperationStarted) -> None:
     s.started = _copy(e)
     s.execution_mode = e.execution_mode or ExecutionMode.EXECUTION_MODE_NORMAL
+    s.world_prepared = False
 
 
 def _state_changed(s: OperationState, e: ev.OperationStateChanged) -> None:
@@ -173,6 +176,10 @@ def _resumed(s: OperationState, e: ev.OperationResumed) -> None:
         s.run.step_over = (e.step_over_tree_id, e.step_over_node_id)
 
 
+def _call_retried(s: OperationState, e: ev.SkillCallRetried) -> None:
+    s.run.calls[e.call_id].attempt = e.attempt
+
+
 def _decorators_changed(s: OperationState, e: ev.NodeDecoratorsChanged) -> None:
     assert s.index is not None
     s.index.info((e.tree_id, e.node_id)).node.decorators.CopyFrom(e.decorators)
@@ -196,6 +203,8 @@ def _recovered(s: OperationState, e: ev.OperationRecovered) -> None:
 
 def _world_checkpointed(s: OperationState, e: ev.WorldCheckpointed) -> None:
     s.world_checkpoint = e
+    if e.reason == ev.WorldCheckpointed.REASON_START:
+        s.world_prepared = True
     # Only a restore makes the cell match the log again (a fork's copied history has START).
     if e.reason == ev.WorldCheckpointed.REASON_RESTORED:
         s.world_stale = False
@@ -222,6 +231,7 @@ def _reset_outcome(s: OperationState, e: ev.OperationReset) -> None:
     s.execution_mode = ExecutionMode.EXECUTION_MODE_UNSPECIFIED
     s.world_checkpoint = None
     s.world_stale = False
+    s.world_prepared = False
 
 
 def _deleted(s: OperationState, e: ev.OperationDeleted) -> None:
@@ -235,6 +245,7 @@ _EVOLVERS = {
     ev.OperationResumed: _resumed,
     ev.OperationReset: _reset,
     ev.OperationRecovered: _recovered,
+    ev.SkillCallRetried: _call_retried,
     ev.WorldCheckpointed: _world_checkpointed,
     audit_pb2.OperationForked: _forked,
     ev.NodeDecoratorsChanged: _decorators_changed,
@@ -451,9 +462,27 @@ def decide_resume(
             resumed.step_over_tree_id, resumed.step_over_node_id = last
     return [
         resumed,
+        *retry_events(s, at),
         *resume_events(s.run, at),
         transition(s, S.RUNNING, at, reason="ResumeOperation"),
     ]
+
+
+def retry_events(s: OperationState, at: timestamp_pb2.Timestamp) -> list[ev.SkillCallRetried]:
+    """The re-runs a resume decides: while SUSPENDED no skill runs (a suspension waits for
+    running skills), so a call the log shows in flight then was interrupted (a restart, or a
+    fork taken mid-call) and nothing runs it: it runs again, at least once in all."""
+    out = []
+    for call in s.run.calls_in_flight():
+        why = (
+            "interrupted by a restart of the executive"
+            if call.call_id in s.orphaned_calls
+            else "in flight at the moment the run was forked"
+        )
+        out.append(
+            ev.SkillCallRetried(call_id=call.call_id, attempt=call.attempt + 1, reason=why, at=at)
+        )
+    return out
 
 
 def _step_outside_step_wise(s: OperationState, mode: int) -> None:
@@ -467,13 +496,13 @@ def _step_outside_step_wise(s: OperationState, mode: int) -> None:
 def decide_cancel(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Message]:
     require(s, "CancelOperation")
     before = resume_events(s.run, at) if s.state == S.SUSPENDED else []
-    # Calls interrupted by a restart have no skill running to stop: they end canceled here.
+    # While SUSPENDED a call in flight has no skill running to stop (a restart or a fork
+    # interrupted it; see `retry_events`): it ends canceled here.
     orphans = [
         ev.SkillCallFinished(
             call_id=c.call_id, outcome=ev.SkillCallFinished.OUTCOME_CANCELED, at=at
         )
-        for c in s.run.calls_in_flight()
-        if c.call_id in s.orphaned_calls
+        for c in (s.run.calls_in_flight() if s.state == S.SUSPENDED else ())
     ]
     return [*before, *orphans, transition(s, S.CANCELING, at, reason="CancelOperation")]
 

@@ -38,6 +38,7 @@ from executive.lifecycle import TERMINAL
 from executive.operation import AT_REST_STREAM, Decide, Operation, at_rest_summary, record_at_rest
 from executive.recovery import RecoveryPolicy
 from executive.snapshots import SnapshotBook
+from executive.store_health import StoreHealth
 from skills import SkillRegistry
 
 if TYPE_CHECKING:
@@ -113,6 +114,8 @@ class Executive:
         self._create_lock = asyncio.Lock()
         self._view_lock = asyncio.Lock()
         self.snapshots = SnapshotBook(store, clock)
+        # Whether the log can be written; commands are refused at once while it cannot.
+        self.health = StoreHealth(store, clock)
 
     # -- start-up ------------------------------------------------------------------------------
 
@@ -215,9 +218,9 @@ class Executive:
             lambda s, now: aggregate.decide_resume(s, request, now),
             SYSTEM.record("ResumeOperation", request),
         )
-        op.resume_interrupted_calls()
 
     async def close(self) -> None:
+        await self.health.close()
         await asyncio.gather(*(op.close() for op in self._operations.values()))
 
     def _operation(self, state: OperationState) -> Operation:
@@ -229,6 +232,7 @@ class Executive:
             "skills": self.skills,
             "clock": self._clock,
             "world": self.world,
+            "health": self.health,
         }
 
     # -- queries -------------------------------------------------------------------------------
@@ -274,6 +278,7 @@ class Executive:
         self, tree: behavior_tree_pb2.BehaviorTree, actor: Actor, request: Message
     ) -> Operation:
         record = actor.record("CreateOperation", request)
+        self.health.check()
         async with self._create_lock:
             try:
                 if len(self._operations) >= self.config.max_operations:
@@ -312,6 +317,7 @@ class Executive:
     ) -> Operation:
         """Run a command on the named operation (recording it either way)."""
         record = actor.record(command, request)
+        self.health.check()
         op = self._operations.get(name)
         if op is None:
             missing = OperationNotFoundError(name)

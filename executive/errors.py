@@ -5,7 +5,11 @@
     ├── WrongStateError                 FAILED_PRECONDITION, names current and required states
     ├── PreconditionError               FAILED_PRECONDITION, other reasons (one operation exists)
     ├── InvalidRequestError             INVALID_ARGUMENT, names the field or node
-    └── NotImplementedYetError          UNIMPLEMENTED (only for controls of a later issue)
+    ├── NotImplementedYetError          UNIMPLEMENTED (only for controls of a later issue)
+    └── LogError                        a failure of the event log itself (`log_error` sorts them)
+        ├── StoreUnavailableError       UNAVAILABLE: the log cannot be written (disk, I/O, closed)
+        ├── StoreConflictError          ABORTED: an expected-version conflict; nothing written
+        └── LogDamagedError             DATA_LOSS: the log cannot be read as written
 
 `executive.service.errors` turns them into a `google.rpc.Status` with an ExtendedStatus detail.
 """
@@ -17,6 +21,15 @@ from collections.abc import Iterable
 from executive_pb.intrinsic.executive import run_metadata_pb2
 from executive_pb.intrinsic.status import extended_status_pb2
 from google.rpc import code_pb2
+
+from eventstore import (
+    ConcurrencyError,
+    HeadMismatchError,
+    SchemaTooNewError,
+    StorageError,
+    StoreClosedError,
+)
+from executive.codec import UndecodableEventError, UnknownEventTypeError
 
 RunState = run_metadata_pb2.RunMetadata.State
 ExtendedStatus = extended_status_pb2.ExtendedStatus
@@ -31,6 +44,9 @@ CODE_INVALID_REQUEST = 4
 CODE_PRECONDITION = 5
 CODE_UNIMPLEMENTED = 6
 CODE_INTERNAL = 7
+CODE_STORE_UNAVAILABLE = 8
+CODE_STORE_CONFLICT = 9
+CODE_LOG_DAMAGED = 10
 
 
 class ExecutiveError(Exception):
@@ -103,3 +119,49 @@ class InvalidTreeError(InvalidRequestError):
 class NotImplementedYetError(ExecutiveError):
     grpc_code = code_pb2.UNIMPLEMENTED
     status_code = CODE_UNIMPLEMENTED
+
+
+class LogError(ExecutiveError):
+    """The event log failed a command (not the command's fault)."""
+
+
+class StoreUnavailableError(LogError):
+    grpc_code = code_pb2.UNAVAILABLE
+    status_code = CODE_STORE_UNAVAILABLE
+
+    def __init__(self, cause: str) -> None:
+        super().__init__(
+            f"the event log cannot be written ({cause}); commands are refused until it can, "
+            "and queries answer from what is committed"
+        )
+
+
+class StoreConflictError(LogError):
+    grpc_code = code_pb2.ABORTED
+    status_code = CODE_STORE_CONFLICT
+
+
+class LogDamagedError(LogError):
+    grpc_code = code_pb2.DATA_LOSS
+    status_code = CODE_LOG_DAMAGED
+
+
+def log_error(exc: BaseException) -> LogError | None:
+    """The client-facing error for a failure of the event log, or None if `exc` is not one.
+
+    A stopping or closed store, an I/O error or a full disk: UNAVAILABLE; an expected-version
+    conflict: ABORTED; a log that cannot be read as written: DATA_LOSS.
+    """
+    if isinstance(exc, LogError):
+        return exc
+    if isinstance(exc, StoreClosedError):
+        return StoreUnavailableError(f"the event log is closed: {exc}" if str(exc) else "closed")
+    if isinstance(exc, StorageError):
+        return StoreUnavailableError(str(exc))
+    if isinstance(exc, ConcurrencyError):
+        return StoreConflictError(f"the operation changed meanwhile: {exc}; try again")
+    if isinstance(exc, UndecodableEventError | UnknownEventTypeError | HeadMismatchError):
+        return LogDamagedError(f"the event log is damaged: {exc}")
+    if isinstance(exc, SchemaTooNewError):
+        return LogDamagedError(str(exc))
+    return None

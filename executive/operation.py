@@ -4,6 +4,17 @@ The `Operation` is the single writer of its stream. Under its lock it decides (a
 engine's next step), appends the events with the stream's expected version, and only then lets
 anything act on them: skills are started and cancelled after the events that decided it are
 durable. Readers get a view rendered from committed state only.
+
+Every failed append goes through `_commit`, the one place that handles it: the operation is
+rebuilt from the log before anything else (the append may have committed although it
+reported an error), and then
+
+- the store cannot write (`store_health.cannot_write`): the store is marked down, nothing new
+  starts, and whatever could not be recorded waits for it and is tried again from the log
+  (a held skill result is recorded then, once; a step is decided again);
+- the store refused the append (`store_health.refused`: a conflict, or a request it cannot
+  take): a skill result becomes a failure of that call naming the store's error, so the tree
+  goes on by its rules; a step is decided again from the log.
 """
 
 from __future__ import annotations
@@ -36,10 +47,11 @@ from executive.aggregate import (
     transition,
 )
 from executive.controls import abandon_status
-from executive.errors import ExecutiveError
+from executive.errors import ExecutiveError, StoreUnavailableError, log_error
 from executive.history import operation_events
 from executive.lifecycle import TERMINAL
 from executive.recovery import RecoveryPolicy, recovery_events
+from executive.store_health import StoreHealth, cannot_write, refused
 from executive.views import run_metadata
 from skills import SkillCanceled, SkillContext, SkillError, SkillRegistry, skill_status
 
@@ -58,6 +70,7 @@ log = logging.getLogger("executive.operation")
 AT_REST_STREAM = "executive-at-rest"
 SKILL_RAISED = 100
 SKILL_TIMED_OUT = 101
+RESULT_NOT_RECORDED = 102  # the log refused a skill's result: the call fails with why
 
 
 class Operation:
@@ -70,10 +83,12 @@ class Operation:
         store: Recorder,
         skills: SkillRegistry,
         clock: Clock,
+        health: StoreHealth,
         world: WorldHost | None = None,
     ) -> None:
         self.state = state
         self._store = store
+        self._health = health
         self._skills = skills
         self._world = world
         self._clock = clock
@@ -85,6 +100,10 @@ class Operation:
         self._view_version = -1
         self._view_blackboard: dict[str, dict[str, any_pb2.Any]] = {}
         self._deciding = False
+        # The state may be ahead of the log (a failed append that could not be re-read):
+        # rebuild from the log before anything is decided.
+        self._stale = False
+        self._driver: asyncio.Task[None] | None = None  # drives the run once the log writes
         # Finished and not folded yet (start-up took it at rest): `state` has only what the
         # operation is listed by, and the view is the summary's, if there is one.
         self._folded = True
@@ -223,6 +242,8 @@ class Operation:
         """
         await self.loaded()
         async with self._lock:
+            if not await self._catch_up():
+                raise StoreUnavailableError(f"operation {self.name} cannot be read from it")
             now = self._clock()
             record.at.CopyFrom(now)
             record.operation_name = self.name
@@ -232,23 +253,30 @@ class Operation:
                 record.accepted = False
                 record.code = exc.grpc_code
                 record.reason = exc.message
-                await self._commit([record], applied=False)
+                await self._commit_command([record])
                 raise
             record.accepted = True
-            world_stale = self.state.world_stale
-            await self._commit([record, *events], applied=False)
-            if any(isinstance(e, ev.OperationStarted) for e in events) and self._uses_world():
-                await self._prepare_world()
-            if world_stale and any(isinstance(e, ev.OperationResumed) for e in events):
-                await self._restore_world()
+            await self._commit_command([record, *events])
             self._dispatch(events)
             await self._advance_locked()
+
+    async def _commit_command(self, events: list[Message]) -> None:
+        """A command's append; a failure reaches the client as the log's error (after the
+        state is rebuilt, and whatever the log now shows is acted on)."""
+        try:
+            await self._commit(events, applied=False)
+        except Exception as exc:
+            error = log_error(exc)
+            await self._advance_locked()  # act on what the log shows (nothing, mostly)
+            if error is None:
+                raise
+            raise error from exc
 
     async def record_only(self, record: ev.CommandRecorded) -> None:
         async with self._lock:
             record.at.CopyFrom(self._clock())
             record.operation_name = self.name
-            await self._commit([record], applied=False)
+            await self._commit_command([record])
 
     async def recover(self, policy: RecoveryPolicy = RecoveryPolicy.SUSPEND) -> bool:
         """Settle an operation the log shows mid-run (see `executive.recovery`); true if it
@@ -273,6 +301,8 @@ class Operation:
     async def close(self) -> None:
         """Stop the skill tasks of this process (the log keeps their state)."""
         tasks = [task for task, _ in self._calls.values()]
+        if self._driver is not None:
+            tasks.append(self._driver)
         for task in tasks:
             task.cancel()
         await asyncio.gather(*tasks, return_exceptions=True)
@@ -281,18 +311,61 @@ class Operation:
     # -- the engine loop -----------------------------------------------------------------------
 
     async def _advance_locked(self) -> None:
+        """Decide and commit the run's next steps until it waits for something; a step the
+        log could not take is decided again from the log, now or once the log writes."""
+        refusals = 0
         while True:
+            if not await self._catch_up():
+                return
             self.metadata()  # keep a view of committed state while the next step is decided
-            self._deciding = True
             try:
+                await self._settle_world()
+                self._start_unattended_calls()
+                self._deciding = True
                 events = self._step()
                 if events:
                     await self._commit(events, applied=True)
+            except Exception as exc:
+                if cannot_write(exc):
+                    self._drive_when_writable()
+                    return
+                if not refused(exc) or refusals:
+                    log.exception("operation %s: the log refused a step twice", self.name)
+                    self._drive_when_writable()
+                    return
+                refusals += 1
+                log.warning("operation %s: step refused by the log (%s); again", self.name, exc)
+                continue
             finally:
                 self._deciding = False
             if not events:
                 return
             self._dispatch(events)
+
+    async def _catch_up(self) -> bool:
+        """Rebuild from the log if the state may be ahead of it; whether it is in step."""
+        if self._stale:
+            await self._resync()
+        return not self._stale
+
+    def _drive_when_writable(self) -> None:
+        """Go on with the run once the log can be written again (one driver at a time)."""
+        if self._driver is not None and not self._driver.done():
+            return
+
+        async def drive() -> None:
+            delay = 0.05
+            while True:
+                await self._health.writable()
+                async with self._lock:
+                    await self._advance_locked()
+                    if not self._stale:
+                        return
+                await asyncio.sleep(delay)  # the log cannot even be read: wait, read again
+                delay = min(delay * 2, 2.0)
+
+        self._driver = asyncio.create_task(drive(), name=f"{self.name}/drive")
+        self._driver.add_done_callback(_log_if_failed)
 
     def _step(self) -> list[Message]:
         """The next events of the run, already folded into `self.state` (see `_commit`)."""
@@ -380,14 +453,20 @@ class Operation:
         base = self.state.version
         try:
             await self._store.append(stream_name(self.name), codec.encode_all(events), base)
-        except Exception:
-            if applied:
-                await self._rebuild()
-            raise
-        if not applied:
-            for event in events:
-                evolve(self.state, event)
-        self.state.version = base + len(events)
+        except Exception as exc:
+            if cannot_write(exc):
+                self._health.failed(exc)
+            # The append may have committed although it failed (the connection died during
+            # COMMIT): the log says. This is the stream's only writer, so a stream that is
+            # now exactly these events longer has them.
+            if not await self._resync() or self.state.version != base + len(events):
+                raise
+            log.warning("operation %s: an append reported %r but committed", self.name, exc)
+        else:
+            if not applied:
+                for event in events:
+                    evolve(self.state, event)
+            self.state.version = base + len(events)
         if self.state.state in TERMINAL and any(
             isinstance(e, ev.OperationStateChanged) and e.to_state in TERMINAL for e in events
         ):
@@ -398,17 +477,26 @@ class Operation:
     async def _record_at_rest(self, metadata: run_metadata_pb2.RunMetadata | None = None) -> None:
         await record_at_rest(self._store, [at_rest_summary(self.state, metadata)])
 
-    async def _rebuild(self) -> None:
-        self.state = fold(await operation_events(self._store, self.name))
+    async def _resync(self) -> bool:
+        """Rebuild the state from the log (the truth); false, and the state marked stale,
+        if the log cannot be read now."""
+        try:
+            self.state = fold(await operation_events(self._store, self.name))
+        except Exception:
+            log.exception("operation %s: cannot read its stream to rebuild it", self.name)
+            self._stale = True
+            return False
+        self._stale = False
+        self._view_version = -1
+        return True
 
     # -- skills --------------------------------------------------------------------------------
 
     def _dispatch(self, events: list[Message]) -> None:
-        """Act on committed events: start decided calls, pass on cancel requests."""
+        """Act on committed events: pass on cancel requests, stop waiting for abandoned
+        calls (calls are started by `_start_unattended_calls`)."""
         for event in events:
-            if isinstance(event, ev.SkillCallStarted):
-                self.start_call(self.state.run.calls[event.call_id])
-            elif isinstance(event, ev.SkillCallCancelRequested):
+            if isinstance(event, ev.SkillCallCancelRequested):
                 running = self._calls.get(event.call_id)
                 if running is not None:
                     running[1].cancel_requested.set()
@@ -437,6 +525,18 @@ class Operation:
         skill = self._skills.find(skill_id)
         return self._world is not None and skill is not None and skill.uses_world
 
+    async def _settle_world(self) -> None:
+        """Put the simulated world where the log says the run is before anything runs: a
+        started run's scene is loaded (PREPARING), a recovered or forked run's world put back
+        to its last checkpoint (RUNNING again, the world not yet restored)."""
+        s = self.state
+        if not self._uses_world():
+            return
+        if s.state == S.PREPARING and not s.world_prepared:
+            await self._prepare_world()
+        elif s.state == S.RUNNING and s.world_stale:
+            await self._restore_world()
+
     async def _prepare_world(self) -> None:
         """PREPARING: load the run's scene (or carry the world over) and checkpoint it; a world
         that cannot be built fails the run."""
@@ -463,7 +563,7 @@ class Operation:
         """Before a recovered or forked run goes on, the world goes back to the last checkpoint
         its log has (after a crash: the state after the last finished skill)."""
         checkpoint = self.state.world_checkpoint
-        if checkpoint is None or self._world is None or not self._uses_world():
+        if checkpoint is None or self._world is None:
             return
         if self._world.inline:
             self._world.restore(checkpoint.snapshot)
@@ -480,8 +580,19 @@ class Operation:
 
     # -- skills --------------------------------------------------------------------------------
 
+    def _start_unattended_calls(self) -> None:
+        """Start every call the log shows in flight that no task of ours runs: those a step
+        or a resume (SkillCallRetried) just committed, and after a failed append, those the
+        log shows started although the append said otherwise. While SUSPENDED nothing runs:
+        a call in flight then is an orphan that only a resume runs again (`retry_events`)."""
+        if self.state.state not in (S.RUNNING, S.SUSPENDING, S.CANCELING):
+            return
+        for call in self.state.run.calls_in_flight():
+            if call.call_id not in self._calls:
+                self.start_call(call)
+
     def start_call(self, call: SkillCall) -> None:
-        context = SkillContext(call_id=call.call_id, skill_id=call.skill_id)
+        context = SkillContext(call_id=call.call_id, skill_id=call.skill_id, attempt=call.attempt)
         if self._drives_world(call.skill_id):
             assert self._world is not None
             context.world = self._world.current()
@@ -490,29 +601,54 @@ class Operation:
         task = asyncio.create_task(
             self._run_call(call, context), name=f"{self.name}/{call.call_id}"
         )
+        task.add_done_callback(_log_if_failed)
         self._calls[call.call_id] = (task, context)
 
-    def resume_interrupted_calls(self) -> None:
-        """Start again every call the log shows in flight but no task of ours runs."""
-        for call in self.state.run.calls_in_flight():
-            if call.call_id not in self._calls:
-                self.start_call(call)
-
     async def _run_call(self, call: SkillCall, context: SkillContext) -> None:
+        """Run the skill, then record its outcome: held while the log cannot be written and
+        recorded once it can (once: the log is read again after every failed append), or, if
+        the log refuses it, recorded as the call's failure naming why."""
         finished = await self._call_skill(call, context)
         finished.call_id = call.call_id
-        async with self._lock:
-            known = self.state.run.calls.get(call.call_id)
-            if known is None or not known.in_flight:
-                return  # abandoned (ForceAbandonOperation) while the skill ran
-            finished.at.CopyFrom(self._clock())
-            self._calls.pop(call.call_id, None)
-            events: list[Message] = [finished]
-            if context.world is not None:
-                reason = ev.WorldCheckpointed.REASON_SKILL_FINISHED
-                events.append(self._checkpoint(reason, call.call_id))
-            await self._commit(events, applied=False)
-            await self._advance_locked()
+        delay = 0.0  # backoff while the log cannot be read, or refuses even the failure
+        try:
+            while True:
+                await self._health.writable()
+                await asyncio.sleep(delay)
+                delay = min(max(delay * 2, 0.05), 2.0)
+                async with self._lock:
+                    if not await self._catch_up():
+                        continue
+                    known = self.state.run.calls.get(call.call_id)
+                    if known is None or not known.in_flight or known.attempt != context.attempt:
+                        # Abandoned (ForceAbandonOperation), reset, or recorded already by an
+                        # append that reported an error: this result belongs to no call now.
+                        if known is None or known.attempt != context.attempt:
+                            log.warning(
+                                "operation %s: stale result of %s (attempt %d) dropped",
+                                self.name,
+                                call.call_id,
+                                context.attempt,
+                            )
+                        return
+                    finished.at.CopyFrom(self._clock())
+                    events: list[Message] = [finished]
+                    if context.world is not None:
+                        reason = ev.WorldCheckpointed.REASON_SKILL_FINISHED
+                        events.append(self._checkpoint(reason, call.call_id))
+                    try:
+                        await self._commit(events, applied=False)
+                    except Exception as exc:
+                        if not cannot_write(exc):  # else held until the log writes again
+                            finished = _not_recorded(call, finished, exc)
+                        continue
+                    self._calls.pop(call.call_id, None)
+                    await self._advance_locked()
+                    return
+        finally:
+            current = self._calls.get(call.call_id)
+            if current is not None and current[1] is context:
+                self._calls.pop(call.call_id, None)
 
     async def _call_skill(self, call: SkillCall, context: SkillContext) -> ev.SkillCallFinished:
         skill = self._skills.get(call.skill_id)
@@ -557,6 +693,29 @@ class Operation:
         if options.HasField("execute_timeout"):
             return options.execute_timeout.ToTimedelta().total_seconds()
         return None
+
+
+def _not_recorded(
+    call: SkillCall, finished: ev.SkillCallFinished, exc: BaseException
+) -> ev.SkillCallFinished:
+    """What is recorded instead of a skill's outcome that the log refused: the call failed,
+    with the store's error (refused again, the refusal is retried as any append is)."""
+    if finished.outcome == Outcome.OUTCOME_FAILED and finished.status.status_code.code == (
+        RESULT_NOT_RECORDED
+    ):
+        return finished
+    status = skill_status(
+        f"the outcome of skill {call.skill_id} ({call.call_id}) could not be recorded: "
+        f"the event log refused it ({type(exc).__name__}: {exc})",
+        code=RESULT_NOT_RECORDED,
+    )
+    return ev.SkillCallFinished(call_id=call.call_id, outcome=Outcome.OUTCOME_FAILED, status=status)
+
+
+def _log_if_failed(task: asyncio.Task[None]) -> None:
+    """No task of an operation dies silently: a bug in one is logged where it happened."""
+    if not task.cancelled() and task.exception() is not None:
+        log.error("task %s failed", task.get_name(), exc_info=task.exception())
 
 
 SUMMARIES_PER_APPEND = 1000

@@ -59,6 +59,8 @@ class SkillContext:
     sleep_fn: Callable[[float], Awaitable[None]] = asyncio.sleep
     # The simulated world of the operation (a `sim.World`), for skills that move it.
     world: Any = None
+    # 1 for a call's first invocation; more when an interrupted call runs again.
+    attempt: int = 1
 
     async def sleep(self, seconds: float) -> None:
         """Wait `seconds`, or raise SkillCanceled as soon as cancellation is requested."""

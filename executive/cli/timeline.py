@@ -118,6 +118,11 @@ class Timeline:
             row.outcome = Outcome.Name(e.outcome).removeprefix("OUTCOME_")
             if e.status.title:
                 row.outcome += f" {e.status.title}"
+        elif isinstance(e, ev.SkillCallRetried):
+            key = self.calls.get((stream, e.call_id))
+            row.what = f"call run again (attempt {e.attempt})"
+            row.node = self._node(stream, *key) if key else ""
+            row.outcome = e.reason
         elif isinstance(e, ev.BlackboardValueSet):
             row.what = f"blackboard {e.key} ="
             row.outcome = value_text(e.value)

@@ -1,6 +1,7 @@
 """Domain errors → gRPC status, in one place.
 
     ExecutiveError (executive.errors)   → its `grpc_code`, message, ExtendedStatus in details
+    an event-log error                  → UNAVAILABLE, ABORTED or DATA_LOSS (`log_error`)
     anything else                       → INTERNAL (a bug), logged with its traceback
 
 Every servicer method is wrapped by `translate_errors`, so codes are the same across RPCs.
@@ -20,7 +21,7 @@ from google.protobuf import any_pb2
 from google.rpc import code_pb2, status_pb2
 from grpc_status import rpc_status
 
-from executive.errors import CODE_INTERNAL, COMPONENT, ExecutiveError, ExtendedStatus
+from executive.errors import CODE_INTERNAL, COMPONENT, ExecutiveError, ExtendedStatus, log_error
 
 log = logging.getLogger("executive.service")
 
@@ -74,6 +75,10 @@ def translate_errors(
         except (grpc.aio.AbortError, grpc.RpcError):
             raise
         except Exception as exc:
+            store_error = log_error(exc)
+            if store_error is not None:
+                log.warning("%s: %s", name, store_error.message)
+                await context.abort_with_status(rpc_status.to_status(to_status(store_error)))
             log.exception("unexpected error in %s", name)
             await context.abort_with_status(rpc_status.to_status(internal_status(exc)))
         raise AssertionError("unreachable")

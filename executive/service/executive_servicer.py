@@ -150,7 +150,6 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
             actor_of(context),
             lambda s, now: aggregate.decide_resume(s, request, now),
         )
-        op.resume_interrupted_calls()
         return await _op(op)
 
     @translate_errors

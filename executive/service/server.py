@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import asyncio
+
 import grpc
 from executive_pb.executive.v1 import (
     audit_pb2,
@@ -32,6 +34,10 @@ SERVICE_NAMES = (
 )
 
 MAX_MESSAGE_BYTES = 16 * 1024 * 1024
+
+
+# Health reports in flight (kept referenced until they are done).
+_background: set[asyncio.Future[None]] = set()
 
 
 async def build_server(
@@ -65,8 +71,20 @@ async def build_server(
         names.append(sim_pb2.DESCRIPTOR.services_by_name["World"].full_name)
     health_servicer = health.aio.HealthServicer()
     health_pb2_grpc.add_HealthServicer_to_server(health_servicer, server)
-    for name in (*names, ""):
-        await health_servicer.set(name, health_pb2.HealthCheckResponse.SERVING)
+
+    async def report(status: health_pb2.HealthCheckResponse.ServingStatus) -> None:
+        for name in (*names, ""):
+            await health_servicer.set(name, status)
+
+    def store_changed(up: bool) -> None:
+        # While the log cannot be written the executive cannot do what it is for.
+        Status = health_pb2.HealthCheckResponse
+        status = Status.SERVING if up else Status.NOT_SERVING
+        _background.add(task := asyncio.ensure_future(report(status)))
+        task.add_done_callback(_background.discard)
+
+    await report(health_pb2.HealthCheckResponse.SERVING)
+    app.health.on_change(store_changed)
     reflection.enable_server_reflection(
         (*names, health.SERVICE_NAME, reflection.SERVICE_NAME), server
     )

@@ -122,9 +122,47 @@ def reruns(events: Sequence[Message]) -> list[str]:
     return problems
 
 
+def retry_problems(events: Sequence[Message]) -> list[str]:
+    """Every re-run of a skill call is a decision in the log, and only of an orphan.
+
+    A call in flight when the operation reached SUSPENDED (a restart, or a fork) has nothing
+    running it: the resume that follows records exactly one SkillCallRetried for it, with the
+    next attempt number, before the operation runs again; no other call is ever retried.
+    """
+    attempts: dict[str, int] = {}  # calls in flight -> attempt
+    orphans: set[str] = set()
+    problems: list[str] = []
+    for i, e in enumerate(events):
+        if isinstance(e, ev.SkillCallStarted):
+            attempts[e.call_id] = 1
+        elif isinstance(e, ev.SkillCallFinished):
+            attempts.pop(e.call_id, None)
+            orphans.discard(e.call_id)
+        elif isinstance(e, ev.OperationReset):
+            attempts.clear()
+            orphans.clear()
+        elif isinstance(e, ev.SkillCallRetried):
+            if e.call_id not in orphans:
+                problems.append(f"event {i}: {e.call_id} retried, but nothing interrupted it")
+            elif e.attempt != attempts[e.call_id] + 1:
+                problems.append(
+                    f"event {i}: {e.call_id} attempt {e.attempt} after {attempts[e.call_id]}"
+                )
+            else:
+                attempts[e.call_id] = e.attempt
+            orphans.discard(e.call_id)
+        elif isinstance(e, ev.OperationStateChanged):
+            if e.to_state == S.SUSPENDED:
+                orphans = set(attempts)
+            elif e.to_state == S.RUNNING and orphans:
+                problems.append(f"event {i}: running again without re-running {sorted(orphans)}")
+    return problems
+
+
 def stream_problems(name: str, events: Sequence[Message]) -> list[str]:
     """Every invariant of one operation stream that does not hold, as messages."""
     out = [f"{name}: {p}" for p in reruns(events)]
+    out += [f"{name}: {p}" for p in retry_problems(events)]
     if (bad := illegal_step(events)) is not None:
         out.append(f"{name}: illegal lifecycle step {bad}")
     return out

@@ -41,6 +41,7 @@ from tests.crash.harness import Log, Server
 from tests.crash.oracle import INTERRUPTED, Ack
 from tests.crash.trees import ALL_TEXTS, build
 from tests.crash.wal import FRAME_HEADER, backfilled, read_wal
+from tests.executive.test_audit_cli import ok
 from tests.trees import loop, root, seq
 
 S = run_metadata_pb2.RunMetadata.State
@@ -767,3 +768,64 @@ def test_a_corrupt_database_file_is_refused_with_a_message_naming_it(
         raise NotRefused(f"the message does not name {db}: {output[-2000:]}")
     if "Traceback (most recent call last)" in output:
         raise NotRefused(f"a traceback, not a message: {output[-2000:]}")
+
+
+def test_every_rerun_after_a_kill_is_a_recorded_decision_and_runs_once(tmp_path: Path) -> None:
+    """SIGKILL while a call runs, restart, resume, again: the log records exactly one
+    SkillCallRetried per interrupted call, and the skill ran exactly that many times more."""
+    counted = tmp_path / "invocations.txt"
+    counter = task(
+        "executive.test.count",
+        name="c",
+        params=f'[type.googleapis.com/google.protobuf.StringValue] {{ value: "{counted}" }}',
+    )
+    server = Server(tmp_path / "x.db", args=["--test-skills"])
+    rng = random.Random(SEED)
+
+    def lines() -> list[tuple[str, int]]:
+        text = counted.read_text() if counted.exists() else ""
+        return [(c, int(a)) for c, a in (line.split() for line in text.splitlines())]
+
+    def running_call() -> bool:
+        """A call the log shows in flight has begun to run (its line is written)."""
+        events = stream(server.db, name) if server.db.exists() else []
+        return bool(set(oracle.calls_in_flight(events)) & {c for c, _ in lines()})
+
+    try:
+        with ExecutiveClient(server.start()) as client:
+            name = client.create(tree(root(loop(seq(counter), max_times=5)))).name
+            client.start(name)
+            for _ in range(3):
+                deadline = time.monotonic() + DONE_TIMEOUT
+                while not running_call():
+                    assert time.monotonic() < deadline
+                    time.sleep(0.01)
+                time.sleep(rng.uniform(0.0, 0.3))  # somewhere inside the skill's 0.5 s
+                server.kill()
+                client.close()
+                client = ExecutiveClient(server.start())
+                client.wait_for(name, lambda o: state_of(o) == S.SUSPENDED, timeout=DONE_TIMEOUT)
+                client.resume(name)
+            done = wait_done(client, name)
+            assert state_of(done) == S.SUCCEEDED, done
+            client.close()
+    finally:
+        server.kill()
+    events = stream(server.db, name)
+    assert not oracle.stream_problems(name, events)
+    interrupted = [
+        c.call_id for e in events if isinstance(e, ev.OperationRecovered) for c in e.interrupted
+    ]
+    retried = [e for e in events if isinstance(e, ev.SkillCallRetried)]
+    assert len(interrupted) == 3  # one call in flight at each kill
+    assert [r.call_id for r in retried] == interrupted
+    starts = [e for e in events if isinstance(e, ev.SkillCallStarted)]
+    assert len(starts) == 5
+    # Every invocation is one the log decided: a start (attempt 1) or a retry (attempt n).
+    decided = [(s.call_id, 1) for s in starts] + [(r.call_id, r.attempt) for r in retried]
+    assert sorted(lines()) == sorted(decided)
+    # The audit tools show each attempt.
+    shown = ok("log", "show", name, "--db", str(server.db))
+    assert shown.count("run again (attempt") == 3, shown
+    exported = ok("log", "export", "--db", str(server.db), "--stream", f"operation-{name}")
+    assert exported.count('"SkillCallRetried"') == 3

@@ -109,7 +109,6 @@ async def _recover_and_finish(
                     SYSTEM,
                     lambda st_, now: aggregate.decide_resume(st_, request, now),
                 )
-                op.resume_interrupted_calls()
             assert await op.wait(lambda st_: st_.state in lifecycle.TERMINAL, 20)
             final = op.committed_state()
             assert lifecycle.first_illegal_step(final.history) is None

@@ -290,6 +290,30 @@ class SkillCallFinished(_message.Message):
     timed_out: bool
     def __init__(self, call_id: _Optional[str] = ..., outcome: _Optional[_Union[SkillCallFinished.Outcome, str]] = ..., result: _Optional[_Union[_any_pb2.Any, _Mapping]] = ..., status: _Optional[_Union[_extended_status_pb2.ExtendedStatus, _Mapping]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., timed_out: _Optional[bool] = ...) -> None: ...
 
+class SkillCallRetried(_message.Message):
+    __slots__ = ("call_id", "attempt", "reason", "at")
+    CALL_ID_FIELD_NUMBER: _ClassVar[int]
+    ATTEMPT_FIELD_NUMBER: _ClassVar[int]
+    REASON_FIELD_NUMBER: _ClassVar[int]
+    AT_FIELD_NUMBER: _ClassVar[int]
+    call_id: str
+    attempt: int
+    reason: str
+    at: _timestamp_pb2.Timestamp
+    def __init__(self, call_id: _Optional[str] = ..., attempt: _Optional[int] = ..., reason: _Optional[str] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
+
+class StoreOutageEnded(_message.Message):
+    __slots__ = ("error", "began", "at", "failed_writes")
+    ERROR_FIELD_NUMBER: _ClassVar[int]
+    BEGAN_FIELD_NUMBER: _ClassVar[int]
+    AT_FIELD_NUMBER: _ClassVar[int]
+    FAILED_WRITES_FIELD_NUMBER: _ClassVar[int]
+    error: str
+    began: _timestamp_pb2.Timestamp
+    at: _timestamp_pb2.Timestamp
+    failed_writes: int
+    def __init__(self, error: _Optional[str] = ..., began: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., failed_writes: _Optional[int] = ...) -> None: ...
+
 class NodeDecoratorsChanged(_message.Message):
     __slots__ = ("tree_id", "node_id", "decorators")
     TREE_ID_FIELD_NUMBER: _ClassVar[int]

@@ -1,0 +1,173 @@
+"""The run loop under faults: no failed append stalls a run, loses a fact or records one twice.
+
+Each case fails one append of a run (every append in turn, in each flavour of
+`tests.executive.faults`) on a real SQLite file, and checks that the operation still ends
+(bounded wait), that its stream is a legal walk with every invariant of the crash oracle, that
+a store that failed to write loses nothing (the run SUCCEEDS), and that a restart on the same
+file shows the same state.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from pathlib import Path
+
+import pytest
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import executive_service_pb2 as pb
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from eventstore import open_sqlite
+from executive import aggregate, codec, lifecycle
+from executive.aggregate import stream_name
+from executive.application import SYSTEM, Executive
+from executive.errors import LogError
+from executive.runtime import default_skills
+from tests.conftest import fail, log, tree, wait
+from tests.crash import oracle
+from tests.executive.faults import FLAVOURS, FaultyLog
+from tests.trees import S, branch, cel, data, loop, par, retry, root, seq
+
+TREE = root(
+    seq(
+        data("seen", "[]", name="init"),
+        loop(seq(data("seen", "seen + [i]", name="rec"), wait(0.01, name="w")), max_times=2),
+        par(log("left", name="l", into="left"), wait(0.02, name="pw"), name="p"),
+        retry(
+            branch(cel("n == 0"), fail("first try", name="f"), log("once", name="r", into="t")),
+            max_tries=2,
+        ),
+        name="main",
+    )
+)
+DONE = 30.0  # seconds: a run that has not ended by then hangs
+
+
+def view(op_state: aggregate.OperationState) -> tuple[object, ...]:
+    """What must be the same before and after a restart."""
+    return (
+        op_state.state,
+        op_state.version,
+        {k: (v.state, v.counter) for k, v in op_state.run.nodes.items()},
+        {k: v.SerializeToString(deterministic=True) for k, v in op_state.run.scope().items()},
+    )
+
+
+async def run_with_fault(db: Path, flavour: str, fail_at: int) -> tuple[FaultyLog, int, str]:
+    """Run TREE with the append `fail_at` failing; the faulty log, the final state and the
+    operation's name. Checks the run's stream and a restart on the same file."""
+    async with await open_sqlite(db) as store:
+        faulty = FaultyLog(store, flavour, fail_at)
+        app = Executive(faulty, default_skills())  # type: ignore[arg-type]
+        await app.start()
+        try:
+            op = await app.create(tree(TREE), SYSTEM, pb.CreateOperationRequest())
+            faulty.arm()
+            request = pb.StartOperationRequest(name=op.name)
+            for _ in range(2):  # a start the log refused is given again, as a client would
+                try:
+                    await app.command(
+                        op.name,
+                        "StartOperation",
+                        request,
+                        SYSTEM,
+                        lambda s, now: aggregate.decide_start(s, request, now),
+                    )
+                    break
+                except LogError:
+                    await asyncio.wait_for(app.health.writable(), DONE)
+            ended = await op.wait(lambda s: s.state in lifecycle.TERMINAL, DONE)
+            final = op.committed_state()
+            assert ended, f"{faulty.failed}: hangs in {S.Name(final.state)}"
+            before = view(final)
+        finally:
+            await app.close()
+        events = [codec.decode(r) for r in await store.read_stream(stream_name(op.name))]
+        assert not oracle.stream_problems(op.name, events), faulty.failed
+        assert lifecycle.first_illegal_step(final.history) is None
+    async with await open_sqlite(db) as store:
+        again = Executive(store, default_skills())
+        await again.start()
+        try:
+            assert view((await again.loaded(op.name)).committed_state()) == before
+        finally:
+            await again.close()
+    return faulty, final.state, op.name
+
+
+def appends_of_a_clean_run(tmp_path: Path) -> int:
+    faulty, state, _ = asyncio.run(run_with_fault(tmp_path / "clean.db", "before", -1))
+    assert state == S.SUCCEEDED
+    assert not faulty.failed
+    return faulty.appends
+
+
+@pytest.fixture(scope="module")
+def appends(tmp_path_factory: pytest.TempPathFactory) -> int:
+    return appends_of_a_clean_run(tmp_path_factory.mktemp("clean"))
+
+
+@pytest.mark.parametrize("flavour", FLAVOURS)
+def test_every_append_of_a_run_may_fail(tmp_path: Path, appends: int, flavour: str) -> None:
+    assert appends > 10  # the run of the tree (a loop, a retry, a parallel) has that many
+    outcomes: dict[int, int] = {}
+    for n in range(appends):
+        faulty, state, _ = asyncio.run(run_with_fault(tmp_path / f"{n}.db", flavour, n))
+        assert len(faulty.failed) == 1, (n, faulty.failed)
+        outcomes[n] = state
+    if flavour == "conflict":
+        # The store refused a result: that call failed, and the tree went on by its rules
+        # (a refused step is decided again and loses nothing).
+        assert set(outcomes.values()) <= {S.SUCCEEDED, S.FAILED}, outcomes
+        assert S.FAILED in outcomes.values(), "no refused skill result failed its node"
+    else:
+        # A store that could not write (or wrote and said it had not) loses nothing.
+        assert set(outcomes.values()) == {S.SUCCEEDED}, outcomes
+
+
+@settings(
+    max_examples=12, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(flavour=st.sampled_from(FLAVOURS), at=st.integers(min_value=0, max_value=80))
+def test_random_fault_points(tmp_path_factory: pytest.TempPathFactory, flavour: str, at: int):
+    db = tmp_path_factory.mktemp("random") / "x.db"
+    _, state, _ = asyncio.run(run_with_fault(db, flavour, at))
+    assert state in (S.SUCCEEDED, S.FAILED)
+    if flavour != "conflict":
+        assert state == S.SUCCEEDED
+
+
+def test_a_refused_result_fails_its_call_naming_the_store_error(tmp_path: Path) -> None:
+    async def main() -> None:
+        async with await open_sqlite(tmp_path / "x.db") as store:
+            faulty = FaultyLog(store, "conflict", -1)
+            app = Executive(faulty, default_skills())  # type: ignore[arg-type]
+            await app.start()
+            try:
+                op = await app.create(
+                    tree(root(log("x", into="x"))), SYSTEM, pb.CreateOperationRequest()
+                )
+                # Appends: 0 the start, 1 the step that starts the call, 2 its result.
+                faulty.arm()
+                faulty.fail_at = 2
+                request = pb.StartOperationRequest(name=op.name)
+                await app.command(
+                    op.name,
+                    "StartOperation",
+                    request,
+                    SYSTEM,
+                    lambda s, now: aggregate.decide_start(s, request, now),
+                )
+                assert await op.wait(lambda s: s.state in lifecycle.TERMINAL, DONE)
+                final = op.committed_state()
+                assert final.state == S.FAILED
+                (call,) = final.run.calls.values()
+                assert call.outcome == ev.SkillCallFinished.OUTCOME_FAILED
+                assert call.status is not None
+                assert "could not be recorded" in call.status.title
+                assert "ConcurrencyError" in call.status.title
+            finally:
+                await app.close()
+
+    asyncio.run(main())
