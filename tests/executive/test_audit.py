@@ -31,6 +31,7 @@ from executive.aggregate import fold, stream_name
 from executive.client import metadata_of, state_of
 from executive.views import run_metadata
 from tests.conftest import NOOP, Cell, fail, log, tree, wait
+from tests.crash import oracle
 
 S = run_metadata_pb2.RunMetadata.State
 RunMetadata = run_metadata_pb2.RunMetadata
@@ -415,8 +416,10 @@ def test_fork_at_every_node_boundary_resumes_to_the_same_end(cell: Cell) -> None
     assert {"a", "b", "i", "n"} <= {k for _, k in bb_end}
     cell.client.delete(original.name)  # forks of a deleted run, and room for one operation
 
-    boundaries = [r.seq for r in records if r.type == "NodeStateChanged"]
+    # Node boundaries, and the moments right after a skill call started (forks mid-call).
+    boundaries = [r.seq for r in records if r.type in ("NodeStateChanged", "SkillCallStarted")]
     assert len(boundaries) > 20
+    forks_mid_call = 0
     for seq in boundaries:
         # What the original was after seq, folded here from the records (not by the service).
         then = fold([codec.decode(r) for r in records if r.seq <= seq])
@@ -444,9 +447,17 @@ def test_fork_at_every_node_boundary_resumes_to_the_same_end(cell: Cell) -> None
         got = metadata_of(end)
         assert got.operation_state == S.SUCCEEDED, f"fork at {seq}"
         assert node_states(got) == node_states(want), f"fork at {seq}"
+        # The calls in flight at the fork point ran again, each once, as recorded decisions.
+        forked_events = [codec.decode(r) for r in log_records(cell.db, stream_name(fork.name))]
+        retried = [e.call_id for e in forked_events if isinstance(e, ev.SkillCallRetried)]
+        assert retried == [c.call_id for c in then.run.calls_in_flight()], f"fork at {seq}"
+        forks_mid_call += bool(retried)
+        assert not oracle.stream_problems(fork.name, forked_events), f"fork at {seq}"
         bb = stub.GetRunAt(pb.GetRunAtRequest(name=fork.name)).blackboard
         assert {(v.scope, v.key): v.value for v in bb} == bb_end, f"fork at {seq}"
         cell.client.delete(fork.name)
+
+    assert forks_mid_call > 3
 
     # Every fork records where it came from, and ListRuns shows it.
     forks = [r for r in stub.ListRuns(pb.ListRunsRequest()).runs if r.forked_from]

@@ -10,11 +10,13 @@ file shows the same state.
 from __future__ import annotations
 
 import asyncio
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import executive_service_pb2 as pb
+from executive_pb.intrinsic.executive.executive_execution_mode_pb2 import SimulationMode
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -24,9 +26,10 @@ from executive.aggregate import stream_name
 from executive.application import SYSTEM, Executive
 from executive.errors import LogError
 from executive.runtime import default_skills
-from tests.conftest import fail, log, tree, wait
+from tests.conftest import fail, log, task, tree, wait
 from tests.crash import oracle
 from tests.executive.faults import FLAVOURS, FaultyLog
+from tests.executive.test_lifecycle_properties import _composites
 from tests.trees import S, branch, cel, data, loop, par, retry, root, seq
 
 TREE = root(
@@ -54,17 +57,32 @@ def view(op_state: aggregate.OperationState) -> tuple[object, ...]:
     )
 
 
-async def run_with_fault(db: Path, flavour: str, fail_at: int) -> tuple[FaultyLog, int, str]:
-    """Run TREE with the append `fail_at` failing; the faulty log, the final state and the
-    operation's name. Checks the run's stream and a restart on the same file."""
+def plain() -> dict[str, object]:
+    return {"skills": default_skills()}
+
+
+async def run_with_fault(
+    db: Path,
+    flavour: str,
+    fail_at: int,
+    text: str = TREE,
+    parts: Callable[[], dict[str, object]] = plain,
+    start: pb.StartOperationRequest | None = None,
+) -> tuple[FaultyLog, int, str]:
+    """Run the tree `text` with the append `fail_at` failing; the faulty log, the final state
+    and the operation's name. Checks the run's stream and a restart on the same file.
+    `parts` gives the executive its skills (and world); `start`, the start's options."""
     async with await open_sqlite(db) as store:
         faulty = FaultyLog(store, flavour, fail_at)
-        app = Executive(faulty, default_skills())  # type: ignore[arg-type]
+        app = Executive(faulty, **parts())  # type: ignore[arg-type]
         await app.start()
         try:
-            op = await app.create(tree(TREE), SYSTEM, pb.CreateOperationRequest())
+            op = await app.create(tree(text), SYSTEM, pb.CreateOperationRequest())
             faulty.arm()
-            request = pb.StartOperationRequest(name=op.name)
+            request = pb.StartOperationRequest()
+            if start is not None:
+                request.CopyFrom(start)
+            request.name = op.name
             for _ in range(2):  # a start the log refused is given again, as a client would
                 try:
                     await app.command(
@@ -87,7 +105,7 @@ async def run_with_fault(db: Path, flavour: str, fail_at: int) -> tuple[FaultyLo
         assert not oracle.stream_problems(op.name, events), faulty.failed
         assert lifecycle.first_illegal_step(final.history) is None
     async with await open_sqlite(db) as store:
-        again = Executive(store, default_skills())
+        again = Executive(store, **parts())  # type: ignore[arg-type]
         await again.start()
         try:
             assert view((await again.loaded(op.name)).committed_state()) == before
@@ -138,6 +156,35 @@ def test_random_fault_points(tmp_path_factory: pytest.TempPathFactory, flavour: 
         assert state == S.SUCCEEDED
 
 
+# Random trees of every composite, of leaves that end by themselves (no debug suspensions).
+random_trees = st.recursive(
+    st.one_of(
+        st.just(task("executive.noop")),
+        st.integers(1, 5).map(lambda centis: wait(centis / 100)),
+        st.just(fail("boom")),
+        st.just(log("hello", into="h")),
+    ),
+    _composites,
+    max_leaves=5,
+).map(lambda node: f"root {node}")
+
+
+@settings(
+    max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(text=random_trees, flavour=st.sampled_from(FLAVOURS), at=st.integers(0, 30))
+def test_random_trees_with_random_faults(
+    tmp_path_factory: pytest.TempPathFactory, text: str, flavour: str, at: int
+) -> None:
+    folder = tmp_path_factory.mktemp("tree")
+    _, clean, _ = asyncio.run(run_with_fault(folder / "clean.db", flavour, -1, text))
+    faulty, state, _ = asyncio.run(run_with_fault(folder / "faulty.db", flavour, at, text))
+    if flavour != "conflict":
+        assert state == clean, (faulty.failed, S.Name(state), S.Name(clean))
+    else:
+        assert state in (S.SUCCEEDED, S.FAILED)
+
+
 def test_a_refused_result_fails_its_call_naming_the_store_error(tmp_path: Path) -> None:
     async def main() -> None:
         async with await open_sqlite(tmp_path / "x.db") as store:
@@ -171,3 +218,31 @@ def test_a_refused_result_fails_its_call_naming_the_store_error(tmp_path: Path) 
                 await app.close()
 
     asyncio.run(main())
+
+
+PICK_AND_PLACE = (Path(__file__).parents[2] / "examples" / "pick_and_place.textproto").read_text()
+
+
+def cell_parts() -> dict[str, object]:
+    from executive.world import WorldHost  # imports pydrake
+
+    world = WorldHost("pick_and_place")
+    return {"skills": default_skills(world=world), "world": world}
+
+
+@pytest.mark.parametrize("flavour", ["before", "after"])
+def test_every_append_of_a_pick_and_place_may_fail(tmp_path: Path, flavour: str) -> None:
+    fast = pb.StartOperationRequest(
+        scene_id="pick_and_place", simulation_mode=SimulationMode.SIMULATION_MODE_FAST_PREVIEW
+    )
+    clean, state, _ = asyncio.run(
+        run_with_fault(tmp_path / "clean.db", flavour, -1, PICK_AND_PLACE, cell_parts, fast)
+    )
+    assert state == S.SUCCEEDED
+    for n in range(clean.appends):
+        faulty, state, _ = asyncio.run(
+            run_with_fault(tmp_path / f"{n}.db", flavour, n, PICK_AND_PLACE, cell_parts, fast)
+        )
+        assert len(faulty.failed) == 1
+        # The box is on the target (the tree checks it), whichever append failed.
+        assert state == S.SUCCEEDED, faulty.failed

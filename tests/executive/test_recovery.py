@@ -9,6 +9,8 @@ import grpc
 import pytest
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import behavior_tree_pb2
+from executive_pb.intrinsic.executive import executive_service_pb2 as pb
+from executive_pb.intrinsic.executive.executive_execution_mode_pb2 import ExecutionMode
 
 from bt import status as st
 from executive.client import metadata_of, state_of
@@ -103,6 +105,11 @@ def test_resume_policy_resumes_by_itself_and_records_it(tmp_path: Path) -> None:
             if isinstance(e, ev.CommandRecorded) and e.command == "ResumeOperation"
         ]
         assert [(r.actor.peer, r.accepted) for r in resumes] == [("executive", True)]
+        # The slow call ran again as the resume decided, recorded before it ran.
+        events = stream_events(cell, op.name)
+        (retried,) = [e for e in events if isinstance(e, ev.SkillCallRetried)]
+        started = [e for e in events if isinstance(e, ev.SkillCallStarted)]
+        assert retried.call_id == started[0].call_id and retried.attempt == 2
         walk = assert_legal_walk(cell, op.name)
         assert S.SUSPENDED in walk
     finally:
@@ -273,3 +280,33 @@ def test_unknown_recovery_node_is_named(cell: Cell) -> None:
         cell.client.start(op.name, recovery_nodes=[ref])
     assert info.value.code() == grpc.StatusCode.INVALID_ARGUMENT
     assert "nowhere:4" in info.value.details()
+
+
+def test_a_step_after_a_restart_reruns_the_interrupted_call_as_a_recorded_decision(
+    tmp_path: Path,
+) -> None:
+    Mode = pb.ResumeOperationRequest.ResumeMode
+    cell = Cell(tmp_path / "x.db")
+    try:
+        op = cell.client.create(tree(root(seq(wait(0.4, name="w"), log("after", name="a")))))
+        cell.client.start(op.name, execution_mode=ExecutionMode.EXECUTION_MODE_STEP_WISE)
+        cell.client.wait_for(
+            op.name,
+            lambda o: any(isinstance(e, ev.SkillCallStarted) for e in stream_events(cell, o.name)),
+        )
+        cell.restart()  # the wait's call dies with the process; the log has it in flight
+        assert state_of(cell.client.get(op.name)) == S.SUSPENDED
+        cell.client.resume(op.name, Mode.STEP)
+        stepped = cell.client.wait_for(op.name, lambda o: state_of(o) == S.SUSPENDED)
+        assert state(metadata_of(stepped), "w") == "SUCCEEDED"
+        events = stream_events(cell, op.name)
+        (retried,) = [e for e in events if isinstance(e, ev.SkillCallRetried)]
+        (started,) = [e for e in events if isinstance(e, ev.SkillCallStarted)]
+        assert (retried.call_id, retried.attempt) == (started.call_id, 2)
+        assert "restart" in retried.reason
+        cell.client.resume(op.name, Mode.CONTINUE)
+        done = cell.client.wait_for(op.name, lambda o: o.done)
+        assert state_of(done) == S.SUCCEEDED
+        assert_legal_walk(cell, op.name)
+    finally:
+        cell.close()

@@ -36,7 +36,7 @@ from executive.service.server import build_server
 from tests.conftest import Cell, task, tree
 from tests.crash import oracle
 from tests.executive.faults import FaultyLog
-from tests.trees import loop, metadata_of, node, root, seq, state
+from tests.trees import S, loop, metadata_of, node, root, seq, state
 
 Serving = health_pb2.HealthCheckResponse
 
@@ -276,3 +276,36 @@ def test_a_late_result_from_before_a_reset_does_not_touch_the_new_run(tmp_path: 
         assert not oracle.stream_problems(op.name, events)
     finally:
         cell.close()
+
+
+def test_a_restart_while_the_disk_is_full_recovers_as_after_a_crash(tmp_path: Path) -> None:
+    counted = tmp_path / "invocations.txt"
+    with small_disk(tmp_path / "disk") as disk:
+        db = disk / "executive.db"
+        cell = Cell(db)
+        try:
+            op = cell.client.create(tree(root(loop(seq(count(counted, name="c")), max_times=6))))
+            cell.client.start(op.name)
+            until(lambda: counted.exists() and len(counted.read_text().splitlines()) >= 2)
+            filler = fill(disk)
+            until(lambda: health(cell.client.channel) == Serving.NOT_SERVING)
+        finally:
+            cell.close()  # stops with a result held: it was never recorded
+        filler.unlink()
+        cell = Cell(db)
+        try:
+            md = metadata_of(cell.client.get(op.name))
+            assert md.operation_state == S.SUSPENDED, md
+            assert "restarted" in md.diagnostics.title
+            cell.client.resume(op.name)
+            done = cell.client.wait_for(op.name, lambda o: o.done, timeout=60)
+            assert not done.HasField("error"), done.error
+        finally:
+            cell.close()
+        events = log_events(db, op.name)
+    assert not oracle.stream_problems(op.name, events)
+    starts = [(e.call_id, 1) for e in events if isinstance(e, ev.SkillCallStarted)]
+    retries = [(e.call_id, e.attempt) for e in events if isinstance(e, ev.SkillCallRetried)]
+    assert len(starts) == 6 and len(retries) == 1
+    lines = [(c, int(a)) for c, a in (line.split() for line in counted.read_text().splitlines())]
+    assert sorted(lines) == sorted(starts + retries)
