@@ -52,8 +52,9 @@ from eventstore import ANY_VERSION, NO_STREAM, NewEvent, open_sqlite, verify
 from executive import codec
 from executive.aggregate import fold, stream_name
 from executive.application import Executive, ExecutiveConfig
-from executive.operation import AT_REST_STREAM, at_rest_summary
+from executive.at_rest import at_rest_summary
 from executive.runtime import ServeConfig, default_skills, start_executive
+from executive.streams import AT_REST_STREAM
 
 S = run_metadata_pb2.RunMetadata.State
 BATCH = 500  # appends in flight at once while writing the log (group commit batches them)

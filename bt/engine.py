@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import enum
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from executive_pb.executive.v1 import events_pb2 as ev
@@ -78,10 +79,22 @@ class _Halt(Exception):
 class Engine:
     """Drives one operation's trees; stateless apart from the `TreeState` it is given."""
 
-    def __init__(self, index: TreeIndex, state: TreeState, *, scope: str = PROCESS_SCOPE) -> None:
+    def __init__(
+        self,
+        index: TreeIndex,
+        state: TreeState,
+        *,
+        scope: str = PROCESS_SCOPE,
+        fold: Callable[[Message], None] | None = None,
+    ) -> None:
+        """`fold` folds each event as it is emitted; by default `bt.state.apply` into
+        `state`. An owner whose state holds `state` passes its own fold (the same path its
+        rebuild from the log takes), which must apply engine events to `state` as `apply`
+        does: the engine reads its own effects."""
         self.index = index
         self.state = state
         self.scope = scope
+        self._fold = fold or (lambda event: apply(state, index, event))
         self._events: list[Message] = []
         self._opts = TickOptions(now=timestamp_pb2.Timestamp())
 
@@ -111,7 +124,7 @@ class Engine:
         return self._events
 
     def emit(self, event: Message) -> None:
-        apply(self.state, self.index, event)
+        self._fold(event)
         self._events.append(event)
 
     # -- node lifecycle ----------------------------------------------------------------------

@@ -29,6 +29,9 @@ from bt.model import TreeIndex
 from bt.state import ENGINE_EVENT_TYPES, TERMINAL_NODE_STATES, TreeState, apply
 from executive import lifecycle
 from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
+from executive.streams import stream_name
+
+__all__ = ["OperationState", "evolve", "fold", "fold_lifecycle", "stream_name", "transition"]
 
 S = run_metadata_pb2.RunMetadata.State
 BehaviorTree = behavior_tree_pb2.BehaviorTree
@@ -45,10 +48,6 @@ _SUSPENSION = frozenset({S.SUSPENDING, S.SUSPENDED})
 NodeState = BehaviorTree.Node.State
 NOT_YET_RUN = (NodeState.SELECTED, NodeState.ACCEPTED, NodeState.EVALUATING_CONDITION)
 SUSPENSION_CODE = 1  # executive status code of the notice in RunMetadata.diagnostics
-
-
-def stream_name(operation: str) -> str:
-    return f"operation-{operation}"
 
 
 @dataclass
@@ -258,16 +257,17 @@ def _engine_event(s: OperationState, event: Message) -> None:
     apply(s.run, s.index, event)
 
 
-def _engine_event_observed(s: OperationState, event: Message) -> None:
+def _engine_suspend_requested(s: OperationState, event: ev.SuspendRequested) -> None:
     _engine_event(s, event)
-    observe(s, event)
+    _suspend_requested(s, event)  # the one engine event with an operation-level effect
 
 
 # One lookup per event (a fold of a large log is mostly this dispatch): engine events are
-# applied to the tree state, and those `observe` knows observed too.
+# applied to the tree state. The live run folds its steps through here too (the engine is
+# given `evolve` as its fold), so a new event is handled in one place.
 _HANDLERS = {
     **dict.fromkeys(ENGINE_EVENT_TYPES, _engine_event),
-    ev.SuspendRequested: _engine_event_observed,
+    ev.SuspendRequested: _engine_suspend_requested,
     **_EVOLVERS,
 }
 assert len(_HANDLERS) == len(ENGINE_EVENT_TYPES) + len(_EVOLVERS)
@@ -279,14 +279,6 @@ def evolve(s: OperationState, event: Message) -> None:
     if handler is not None:
         handler(s, event)  # type: ignore[operator]
     # CommandRecorded changes no state: it is the audit trail.
-
-
-def observe(s: OperationState, event: Message) -> None:
-    """The operation-level effect of an engine event whose tree-state effect is applied (the
-    engine applies its own events as it decides them; see Operation._step). Only
-    SuspendRequested has one (`_HANDLERS` relies on it)."""
-    if isinstance(event, ev.SuspendRequested):
-        _suspend_requested(s, event)
 
 
 def fold(events: list[Message]) -> OperationState:

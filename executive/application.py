@@ -27,6 +27,7 @@ from bt.load import TreeValidationError, load_tree
 from eventstore import ANY_VERSION, NO_STREAM, Recorder
 from executive import aggregate, codec
 from executive.aggregate import OperationState, fold, stream_name
+from executive.at_rest import at_rest_summary, record_at_rest
 from executive.errors import (
     ExecutiveError,
     InvalidRequestError,
@@ -35,10 +36,16 @@ from executive.errors import (
     PreconditionError,
 )
 from executive.lifecycle import TERMINAL
-from executive.operation import AT_REST_STREAM, Decide, Operation, at_rest_summary, record_at_rest
+from executive.operation import Decide, Operation
 from executive.recovery import RecoveryPolicy
 from executive.snapshots import SnapshotBook
 from executive.store_health import StoreHealth
+from executive.streams import (
+    AT_REST_STREAM,
+    CLOSED_STREAM,
+    EXECUTIVE_STREAM,
+    OPERATION_PREFIX,
+)
 from skills import SkillRegistry
 
 if TYPE_CHECKING:
@@ -47,12 +54,6 @@ if TYPE_CHECKING:
 S = run_metadata_pb2.RunMetadata.State
 Clock = Callable[[], timestamp_pb2.Timestamp]
 
-EXECUTIVE_STREAM = "executive"  # commands that concern no existing operation
-OPERATION_PREFIX = "operation-"
-# Deleted operations' streams: start-up skips them, so its cost follows the operations that
-# exist, not every event ever written. Written after the delete commits; a stream missing here
-# (crash in between) is read and found deleted, which is only slower.
-CLOSED_STREAM = "executive-closed"
 SCAN_THRESHOLD = 64  # more streams to read than this: one scan of the log instead of reads
 SCAN_PAGE = 10_000
 

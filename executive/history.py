@@ -9,7 +9,7 @@ from google.protobuf.message import Message
 
 from eventstore import Recorder, open_sqlite
 from executive import codec
-from executive.aggregate import stream_name
+from executive.streams import stream_name
 
 
 async def operation_events(store: Recorder, name: str) -> list[Message]:

@@ -1,9 +1,10 @@
-"""One live operation: commands in, events appended, state folded, skills called.
+"""One live operation: commands in, events appended, state folded, effects acted on.
 
-The `Operation` is the single writer of its stream. Under its lock it decides (a command, or the
-engine's next step), appends the events with the stream's expected version, and only then lets
-anything act on them: skills are started and cancelled after the events that decided it are
-durable. Readers get a view rendered from committed state only.
+The `Operation` is the single writer of its stream. Under its lock it decides (a command, or
+the run's next step: `run_step`), appends the events with the stream's expected version, and
+only then lets anything act on them: the world is prepared or restored (`run_world`), skills
+are started and cancelled (`skill_runner`) after the events that decided it are durable.
+Readers get a view of committed state only (`committed_view`).
 
 Every failed append goes through `_commit`, the one place that handles it: the operation is
 rebuilt from the log before anything else (the append may have committed although it
@@ -20,61 +21,50 @@ reported an error), and then
 from __future__ import annotations
 
 import asyncio
-import copy
 import logging
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 from executive_pb.executive.v1 import events_pb2 as ev
-from executive_pb.intrinsic.executive import executive_execution_mode_pb2, run_metadata_pb2
-from executive_pb.intrinsic.status import extended_status_pb2
+from executive_pb.intrinsic.executive import run_metadata_pb2
 from google.protobuf import any_pb2, timestamp_pb2
 from google.protobuf.message import Message
-from google.rpc import code_pb2
 
-from bt.cel import CelError, compile_expression
-from bt.engine import Engine, TickOptions, suspend_events
-from bt.state import NodeState, SkillCall
-from bt.status import node_status
-from eventstore import ANY_VERSION, Recorder
+from bt.state import SkillCall
+from eventstore import Recorder
 from executive import codec
-from executive.aggregate import (
-    OperationState,
-    evolve,
-    fold,
-    observe,
-    stream_name,
-    transition,
-)
-from executive.controls import abandon_status
+from executive.aggregate import OperationState, evolve, fold
+from executive.at_rest import at_rest_summary, from_summary, record_at_rest
+from executive.committed_view import CommittedView
 from executive.errors import ExecutiveError, StoreUnavailableError, log_error
 from executive.history import operation_events
 from executive.lifecycle import TERMINAL
 from executive.recovery import RecoveryPolicy, recovery_events
+from executive.run_step import next_events
+from executive.run_world import RunWorld
+from executive.skill_runner import SkillRunner, log_if_failed
 from executive.store_health import StoreHealth, cannot_write, refused
-from executive.views import run_metadata
-from skills import SkillCanceled, SkillContext, SkillError, SkillRegistry, skill_status
+from executive.streams import stream_name
+from skills import SkillContext, SkillRegistry, skill_status
 
 if TYPE_CHECKING:
     from executive.application import Clock
     from executive.world import WorldHost  # imports pydrake: only where a world is used
 
 S = run_metadata_pb2.RunMetadata.State
-ExecutionMode = executive_execution_mode_pb2.ExecutionMode
 Outcome = ev.SkillCallFinished
-ExtendedStatus = extended_status_pb2.ExtendedStatus
 Decide = Callable[[OperationState, timestamp_pb2.Timestamp], Sequence[Message]]
 
 log = logging.getLogger("executive.operation")
 
-AT_REST_STREAM = "executive-at-rest"
-SKILL_RAISED = 100
-SKILL_TIMED_OUT = 101
 RESULT_NOT_RECORDED = 102  # the log refused a skill's result: the call fails with why
+# States in which every call the log shows in flight has a task of ours (or gets one).
+ATTENDED = frozenset({S.RUNNING, S.SUSPENDING, S.CANCELING})
+MAX_BACKOFF = 2.0  # seconds
 
 
 class Operation:
-    """A live operation and the tasks running its skills."""
+    """A live operation: its state, its lock, and the effects of its run."""
 
     def __init__(
         self,
@@ -90,15 +80,12 @@ class Operation:
         self._store = store
         self._health = health
         self._skills = skills
-        self._world = world
         self._clock = clock
+        self._world = RunWorld(world, skills, clock)
+        self._runner = SkillRunner(state.name, skills, self._world, self._record_outcome)
+        self._view = CommittedView()
         self._lock = asyncio.Lock()
         self._changed = asyncio.Condition()
-        self._calls: dict[str, tuple[asyncio.Task[None], SkillContext]] = {}
-        self._view: run_metadata_pb2.RunMetadata | None = None
-        self._view_state: OperationState | None = None
-        self._view_version = -1
-        self._view_blackboard: dict[str, dict[str, any_pb2.Any]] = {}
         self._deciding = False
         # The state may be ahead of the log (a failed append that could not be re-read):
         # rebuild from the log before anything is decided.
@@ -112,15 +99,7 @@ class Operation:
     @classmethod
     def at_rest(cls, summary: ev.OperationAtRest, **parts: object) -> Operation:
         """A finished operation from its summary; folded from its stream on first need."""
-        state = OperationState(
-            name=summary.name,
-            version=summary.version,
-            state=summary.metadata.operation_state,
-            error=summary.error if summary.HasField("error") else None,
-            error_code=summary.error_code,
-            result=summary.result if summary.has_result else None,
-        )
-        op = cls(state, **parts)  # type: ignore[arg-type]
+        op = cls(from_summary(summary), **parts)  # type: ignore[arg-type]
         op._folded = False
         op._at_rest = summary
         return op
@@ -133,6 +112,12 @@ class Operation:
         op = cls(lifecycle, **parts)  # type: ignore[arg-type]
         op._folded = False
         return op
+
+    @property
+    def name(self) -> str:
+        return self.state.name
+
+    # -- folding on first need -----------------------------------------------------------------
 
     @property
     def folded(self) -> bool:
@@ -164,7 +149,7 @@ class Operation:
                 return
             self._take(fold(await operation_events(self._store, self.name)))
             if record_summary and self.state.state in TERMINAL:
-                await self._record_at_rest(self.metadata())
+                await record_at_rest(self._store, [at_rest_summary(self.state, self.metadata())])
 
     def take_fold(self, state: OperationState) -> bool:
         """Take `state`, a fold of this operation's whole stream read elsewhere (a scan for
@@ -176,11 +161,8 @@ class Operation:
         return True
 
     def _take(self, state: OperationState) -> None:
-        self.state, self._folded, self._at_rest, self._view_version = state, True, None, -1
-
-    @property
-    def name(self) -> str:
-        return self.state.name
+        self.state, self._folded, self._at_rest = state, True, None
+        self._view.forget()
 
     # -- reading -------------------------------------------------------------------------------
 
@@ -188,39 +170,23 @@ class Operation:
         """The RunMetadata of the committed state (never of a step still being appended)."""
         if self.needs_view:
             raise AssertionError(f"operation {self.name} has no view yet: await viewable()")
-        if self._at_rest is not None and self._view_version != self.state.version:
-            self._view = self._at_rest.metadata
-            self._view_state = copy.copy(self.state)
-            self._view_version = self.state.version
-        elif not self._deciding and self._view_version != self.state.version:
-            self._view = run_metadata(self.state)
-            self._view_state = copy.copy(self.state)
-            # The tree state is changed in place while a step is decided: keep the blackboard
-            # as committed (values are replaced, never changed, so copying the dicts suffices).
-            self._view_blackboard = {
-                scope: dict(values) for scope, values in self.state.run.blackboard.items()
-            }
-            self._view_version = self.state.version
-        assert self._view is not None
-        return self._view
+        return self._view.metadata(self.state, deciding=self._deciding, summary=self._at_rest)
 
     def committed_blackboard(self) -> dict[str, dict[str, any_pb2.Any]]:
         """The blackboard of the committed state, by scope (what blackboard reads show)."""
         if not self._folded:
             raise AssertionError("load the operation first (Operation.loaded)")
         self.metadata()
-        return self._view_blackboard
+        return self._view.blackboard
 
     def committed_state(self) -> OperationState:
         """The state `metadata()` renders: what `views.operation` may read (done, result,
-        error), never a step still being appended. A shallow copy: evolve replaces those
-        fields, it does not change them in place. Not folded yet, the state is only what the
+        error), never a step still being appended. Not folded yet, the state is only what the
         operation is listed by, and nothing changes it before it is folded."""
         if self.needs_view:
             return self.state
         self.metadata()
-        assert self._view_state is not None
-        return self._view_state
+        return self._view.state
 
     async def wait(self, predicate: Callable[[OperationState], bool], seconds: float) -> bool:
         """Wait until `predicate(state)` holds for committed state, at most `seconds`."""
@@ -260,6 +226,13 @@ class Operation:
             self._dispatch(events)
             await self._advance_locked()
 
+    async def record_only(self, record: ev.CommandRecorded) -> None:
+        """Record a command that changes nothing of the operation (with its outcome)."""
+        async with self._lock:
+            record.at.CopyFrom(self._clock())
+            record.operation_name = self.name
+            await self._commit_command([record])
+
     async def _commit_command(self, events: list[Message]) -> None:
         """A command's append; a failure reaches the client as the log's error (after the
         state is rebuilt, and whatever the log now shows is acted on)."""
@@ -271,12 +244,6 @@ class Operation:
             if error is None:
                 raise
             raise error from exc
-
-    async def record_only(self, record: ev.CommandRecorded) -> None:
-        async with self._lock:
-            record.at.CopyFrom(self._clock())
-            record.operation_name = self.name
-            await self._commit_command([record])
 
     async def recover(self, policy: RecoveryPolicy = RecoveryPolicy.SUSPEND) -> bool:
         """Settle an operation the log shows mid-run (see `executive.recovery`); true if it
@@ -299,38 +266,40 @@ class Operation:
             await self._advance_locked()
 
     async def close(self) -> None:
-        """Stop the skill tasks of this process (the log keeps their state)."""
-        tasks = [task for task, _ in self._calls.values()]
+        """Stop the tasks of this process (the log keeps the operation's state)."""
         if self._driver is not None:
-            tasks.append(self._driver)
-        for task in tasks:
-            task.cancel()
-        await asyncio.gather(*tasks, return_exceptions=True)
-        self._calls.clear()
+            self._driver.cancel()
+            await asyncio.gather(self._driver, return_exceptions=True)
+        await self._runner.close()
 
-    # -- the engine loop -----------------------------------------------------------------------
+    # -- the run -------------------------------------------------------------------------------
 
     async def _advance_locked(self) -> None:
-        """Decide and commit the run's next steps until it waits for something; a step the
-        log could not take is decided again from the log, now or once the log writes."""
+        """Act on the committed state and decide and commit the run's next steps until it
+        waits for something; a step the log could not take is decided again from the log,
+        now or once the log writes."""
         refusals = 0
         while True:
             if not await self._catch_up():
                 return
             self.metadata()  # keep a view of committed state while the next step is decided
             try:
-                await self._settle_world()
+                settled = await self._world.settle(self.state)
+                if settled:
+                    await self._commit(settled, applied=False)
                 self._start_unattended_calls()
                 self._deciding = True
-                events = self._step()
+                events = next_events(
+                    self.state,
+                    self._clock(),
+                    suspend_checkpoint=self._world.suspend_checkpoint(self.state),
+                )
                 if events:
                     await self._commit(events, applied=True)
             except Exception as exc:
-                if cannot_write(exc):
-                    self._drive_when_writable()
-                    return
-                if not refused(exc) or refusals:
-                    log.exception("operation %s: the log refused a step twice", self.name)
+                if cannot_write(exc) or not refused(exc) or refusals:
+                    if not cannot_write(exc):
+                        log.exception("operation %s: the log refused a step", self.name)
                     self._drive_when_writable()
                     return
                 refusals += 1
@@ -338,117 +307,89 @@ class Operation:
                 continue
             finally:
                 self._deciding = False
-            if not events:
+            if not events and not settled:
                 return
             self._dispatch(events)
 
-    async def _catch_up(self) -> bool:
-        """Rebuild from the log if the state may be ahead of it; whether it is in step."""
-        if self._stale:
-            await self._resync()
-        return not self._stale
-
-    def _drive_when_writable(self) -> None:
-        """Go on with the run once the log can be written again (one driver at a time)."""
-        if self._driver is not None and not self._driver.done():
+    def _start_unattended_calls(self) -> None:
+        """Start every call the log shows in flight that no task of ours runs: those a step
+        or a resume (SkillCallRetried) just committed, and after a failed append, those the
+        log shows started although the append said otherwise. While SUSPENDED nothing runs:
+        a call in flight then is an orphan that only a resume runs again (`retry_events`)."""
+        if self.state.state not in ATTENDED:
             return
+        for call in self.state.run.calls_in_flight():
+            if not self._runner.running(call.call_id):
+                self._runner.start(call, self._execute_timeout(call))
 
-        async def drive() -> None:
-            delay = 0.05
-            while True:
-                await self._health.writable()
-                async with self._lock:
-                    await self._advance_locked()
-                    if not self._stale:
-                        return
-                await asyncio.sleep(delay)  # the log cannot even be read: wait, read again
-                delay = min(delay * 2, 2.0)
+    def _dispatch(self, events: list[Message]) -> None:
+        """Act on committed events: pass on cancel requests, stop waiting for abandoned
+        calls (calls are started by `_start_unattended_calls`)."""
+        for event in events:
+            if isinstance(event, ev.SkillCallCancelRequested):
+                self._runner.request_cancel(event.call_id)
+            elif (
+                isinstance(event, ev.SkillCallFinished)
+                and event.outcome == Outcome.OUTCOME_ABANDONED
+            ):
+                self._runner.abandon(event.call_id)
 
-        self._driver = asyncio.create_task(drive(), name=f"{self.name}/drive")
-        self._driver.add_done_callback(_log_if_failed)
+    def _execute_timeout(self, call: SkillCall) -> float | None:
+        assert self.state.index is not None
+        options = self.state.index.info(call.key).node.task.call_behavior.skill_execution_options
+        if options.HasField("execute_timeout"):
+            return options.execute_timeout.ToTimedelta().total_seconds()
+        return None
 
-    def _step(self) -> list[Message]:
-        """The next events of the run, already folded into `self.state` (see `_commit`)."""
-        s = self.state
-        if s.state not in (S.PREPARING, S.RUNNING, S.SUSPENDING, S.CANCELING):
-            return []
-        now = self._clock()
-        out: list[Message] = []
+    async def _record_outcome(
+        self, call: SkillCall, context: SkillContext, finished: ev.SkillCallFinished
+    ) -> None:
+        """Record a call's outcome and let the run react: held while the log cannot be
+        written and recorded once it can (once: the log is read again after every failed
+        append), or, if the log refuses it, recorded as the call's failure naming why."""
+        delay = 0.0  # backoff while the log cannot be read, or refuses even the failure
+        while True:
+            await self._health.writable()
+            await asyncio.sleep(delay)
+            delay = min(max(delay * 2, 0.05), MAX_BACKOFF)
+            async with self._lock:
+                if not await self._catch_up():
+                    continue
+                known = self.state.run.calls.get(call.call_id)
+                if known is None or known.attempt != context.attempt:
+                    # From before a reset (call ids are never reused) or an older attempt.
+                    log.warning(
+                        "operation %s: stale result of %s (attempt %d) dropped",
+                        self.name,
+                        call.call_id,
+                        context.attempt,
+                    )
+                    return
+                if not known.in_flight:
+                    return  # abandoned, or recorded by an append that reported an error
+                finished.at.CopyFrom(self._clock())
+                events: list[Message] = [finished]
+                if context.world is not None:
+                    reason = ev.WorldCheckpointed.REASON_SKILL_FINISHED
+                    events.append(self._world.checkpoint(reason, call.call_id))
+                try:
+                    await self._commit(events, applied=False)
+                except Exception as exc:
+                    if not cannot_write(exc):  # else held until the log writes again
+                        finished = _not_recorded(call, finished, exc)
+                    continue
+                await self._advance_locked()
+                return
 
-        def emit(event: Message) -> None:
-            evolve(s, event)
-            out.append(event)
-
-        if s.state == S.PREPARING:
-            emit(transition(s, S.RUNNING, now, reason="tree bound"))
-        assert s.index is not None
-        opts = TickOptions(
-            now=now,
-            allow_start=s.state == S.RUNNING,
-            cancel=s.state == S.CANCELING,
-            step_wise=s.execution_mode == ExecutionMode.EXECUTION_MODE_STEP_WISE,
-        )
-        engine = Engine(s.index, s.run)
-        ticked = engine.settle(opts) if s.state == S.SUSPENDING else engine.tick(s.root, opts)
-        out.extend(ticked)
-        for event in ticked:
-            observe(s, event)
-        root = s.run.nodes[s.root]
-        abandoned = any(c.outcome == Outcome.OUTCOME_ABANDONED for c in s.run.calls.values())
-        if root.state == NodeState.SUCCEEDED:
-            emit(self._success(now))
-        elif abandoned and root.state in (NodeState.FAILED, NodeState.CANCELED):
-            emit(self._failure(now, abandon_status(s, now)))
-        elif root.state == NodeState.FAILED:
-            emit(self._failure(now, root.status))
-        elif root.state == NodeState.CANCELED or (
-            s.state == S.CANCELING and root.state == NodeState.ACCEPTED
-        ):
-            emit(transition(s, S.CANCELED, now, reason="every running node has stopped"))
-        elif s.state == S.RUNNING and any(isinstance(e, ev.SuspendRequested) for e in ticked):
-            reason = next(e.reason for e in ticked if isinstance(e, ev.SuspendRequested))
-            emit(transition(s, S.SUSPENDING, now, reason=reason))
-        if s.state == S.SUSPENDING and not s.run.calls_in_flight():
-            for event in suspend_events(s.run, now):
-                emit(event)
-            if self._world is not None and self._world.built and self._uses_world():
-                emit(self._checkpoint(ev.WorldCheckpointed.REASON_SUSPENDED))
-            emit(transition(s, S.SUSPENDED, now, reason="every running node has finished"))
-        return out
-
-    def _success(self, now: timestamp_pb2.Timestamp) -> Message:
-        s = self.state
-        event = transition(s, S.SUCCEEDED, now, reason="the tree succeeded")
-        expression = s.tree.return_value_expression
-        if expression:
-            try:
-                event.result.CopyFrom(compile_expression(expression).evaluate_any(s.run.scope()))
-            except CelError as exc:
-                status = node_status(
-                    f"return_value_expression failed: {exc}",
-                    tree_id=s.tree.tree_id,
-                    node_id=s.root[1],
-                )
-                return self._failure(now, status)
-        return event
-
-    def _failure(self, now: timestamp_pb2.Timestamp, status: ExtendedStatus | None) -> Message:
-        event = transition(self.state, S.FAILED, now, reason="the tree failed")
-        if status is not None:
-            event.error.CopyFrom(status)
-        if not event.error.title:
-            event.error.title = f"operation {self.name} failed"
-        event.error.timestamp.CopyFrom(now)
-        timed_out = any(c.timed_out for c in self.state.run.calls.values())
-        event.error_code = code_pb2.DEADLINE_EXCEEDED if timed_out else code_pb2.UNKNOWN
-        return event
+    # -- the log ---------------------------------------------------------------------------
 
     async def _commit(self, events: list[Message], *, applied: bool) -> None:
         """Append `events` after the stream's current version; fold them unless `applied`.
 
         Events of an engine step are folded while they are decided (the engine reads its own
-        effects), so the state runs ahead of the log until the append returns; if it fails,
-        the operation is rebuilt from the log, which is the truth.
+        effects), so the state runs ahead of the log until the append returns. If the append
+        fails, the state is rebuilt from the log, which is the truth, and the error raised
+        unless the log shows the events committed after all.
         """
         base = self.state.version
         try:
@@ -470,12 +411,9 @@ class Operation:
         if self.state.state in TERMINAL and any(
             isinstance(e, ev.OperationStateChanged) and e.to_state in TERMINAL for e in events
         ):
-            await self._record_at_rest()
+            await record_at_rest(self._store, [at_rest_summary(self.state)])
         async with self._changed:
             self._changed.notify_all()
-
-    async def _record_at_rest(self, metadata: run_metadata_pb2.RunMetadata | None = None) -> None:
-        await record_at_rest(self._store, [at_rest_summary(self.state, metadata)])
 
     async def _resync(self) -> bool:
         """Rebuild the state from the log (the truth); false, and the state marked stale,
@@ -487,212 +425,33 @@ class Operation:
             self._stale = True
             return False
         self._stale = False
-        self._view_version = -1
+        self._view.forget()
         return True
 
-    # -- skills --------------------------------------------------------------------------------
+    async def _catch_up(self) -> bool:
+        """Rebuild from the log if the state may be ahead of it; whether it is in step."""
+        if self._stale:
+            await self._resync()
+        return not self._stale
 
-    def _dispatch(self, events: list[Message]) -> None:
-        """Act on committed events: pass on cancel requests, stop waiting for abandoned
-        calls (calls are started by `_start_unattended_calls`)."""
-        for event in events:
-            if isinstance(event, ev.SkillCallCancelRequested):
-                running = self._calls.get(event.call_id)
-                if running is not None:
-                    running[1].cancel_requested.set()
-            elif (
-                isinstance(event, ev.SkillCallFinished)
-                and event.outcome == Outcome.OUTCOME_ABANDONED
-            ):
-                # Abandoned: stop waiting for the skill; whatever it does now is not recorded.
-                abandoned = self._calls.pop(event.call_id, None)
-                if abandoned is not None:
-                    abandoned[0].cancel()
-
-    # -- the simulated world ------------------------------------------------------------------
-
-    def _uses_world(self) -> bool:
-        """Whether this run drives the simulated world (a task of it calls such a skill)."""
-        if self._world is None or self.state.index is None:
-            return False
-        return any(
-            self._drives_world(info.node.task.call_behavior.skill_id)
-            for info in self.state.index.nodes.values()
-            if info.kind == "task"
-        )
-
-    def _drives_world(self, skill_id: str) -> bool:
-        skill = self._skills.find(skill_id)
-        return self._world is not None and skill is not None and skill.uses_world
-
-    async def _settle_world(self) -> None:
-        """Put the simulated world where the log says the run is before anything runs: a
-        started run's scene is loaded (PREPARING), a recovered or forked run's world put back
-        to its last checkpoint (RUNNING again, the world not yet restored)."""
-        s = self.state
-        if not self._uses_world():
+    def _drive_when_writable(self) -> None:
+        """Go on with the run once the log can be written again (one driver at a time)."""
+        if self._driver is not None and not self._driver.done():
             return
-        if s.state == S.PREPARING and not s.world_prepared:
-            await self._prepare_world()
-        elif s.state == S.RUNNING and s.world_stale:
-            await self._restore_world()
 
-    async def _prepare_world(self) -> None:
-        """PREPARING: load the run's scene (or carry the world over) and checkpoint it; a world
-        that cannot be built fails the run."""
-        assert self._world is not None and self.state.started is not None
-        started = self.state.started
-        host = self._world
-        try:
-            if host.inline:
-                host.prepare(started.scene_id, started.simulation_mode)
-            else:
-                await asyncio.to_thread(host.prepare, started.scene_id, started.simulation_mode)
-        except Exception as exc:
-            log.exception("cannot prepare the world")
-            status = node_status(
-                f"the simulated world cannot be built: {exc}",
-                tree_id=self.state.tree.tree_id,
-                node_id=self.state.root[1],
-            )
-            await self._commit([self._failure(self._clock(), status)], applied=False)
-            return
-        await self._commit([self._checkpoint(ev.WorldCheckpointed.REASON_START)], applied=False)
-
-    async def _restore_world(self) -> None:
-        """Before a recovered or forked run goes on, the world goes back to the last checkpoint
-        its log has (after a crash: the state after the last finished skill)."""
-        checkpoint = self.state.world_checkpoint
-        if checkpoint is None or self._world is None:
-            return
-        if self._world.inline:
-            self._world.restore(checkpoint.snapshot)
-        else:
-            await asyncio.to_thread(self._world.restore, checkpoint.snapshot)
-        restored = self._checkpoint(ev.WorldCheckpointed.REASON_RESTORED)
-        await self._commit([restored], applied=False)
-
-    def _checkpoint(self, reason: int, call_id: str = "") -> ev.WorldCheckpointed:
-        assert self._world is not None
-        return ev.WorldCheckpointed(
-            reason=reason, call_id=call_id, snapshot=self._world.snapshot(), at=self._clock()
-        )
-
-    # -- skills --------------------------------------------------------------------------------
-
-    def _start_unattended_calls(self) -> None:
-        """Start every call the log shows in flight that no task of ours runs: those a step
-        or a resume (SkillCallRetried) just committed, and after a failed append, those the
-        log shows started although the append said otherwise. While SUSPENDED nothing runs:
-        a call in flight then is an orphan that only a resume runs again (`retry_events`)."""
-        if self.state.state not in (S.RUNNING, S.SUSPENDING, S.CANCELING):
-            return
-        for call in self.state.run.calls_in_flight():
-            if call.call_id not in self._calls:
-                self.start_call(call)
-
-    def start_call(self, call: SkillCall) -> None:
-        context = SkillContext(call_id=call.call_id, skill_id=call.skill_id, attempt=call.attempt)
-        if self._drives_world(call.skill_id):
-            assert self._world is not None
-            context.world = self._world.current()
-        if call.cancel_requested:
-            context.cancel_requested.set()
-        task = asyncio.create_task(
-            self._run_call(call, context), name=f"{self.name}/{call.call_id}"
-        )
-        task.add_done_callback(_log_if_failed)
-        self._calls[call.call_id] = (task, context)
-
-    async def _run_call(self, call: SkillCall, context: SkillContext) -> None:
-        """Run the skill, then record its outcome: held while the log cannot be written and
-        recorded once it can (once: the log is read again after every failed append), or, if
-        the log refuses it, recorded as the call's failure naming why."""
-        finished = await self._call_skill(call, context)
-        finished.call_id = call.call_id
-        delay = 0.0  # backoff while the log cannot be read, or refuses even the failure
-        try:
+        async def drive() -> None:
+            delay = 0.05
             while True:
                 await self._health.writable()
-                await asyncio.sleep(delay)
-                delay = min(max(delay * 2, 0.05), 2.0)
                 async with self._lock:
-                    if not await self._catch_up():
-                        continue
-                    known = self.state.run.calls.get(call.call_id)
-                    if known is None or not known.in_flight or known.attempt != context.attempt:
-                        # Abandoned (ForceAbandonOperation), reset, or recorded already by an
-                        # append that reported an error: this result belongs to no call now.
-                        if known is None or known.attempt != context.attempt:
-                            log.warning(
-                                "operation %s: stale result of %s (attempt %d) dropped",
-                                self.name,
-                                call.call_id,
-                                context.attempt,
-                            )
-                        return
-                    finished.at.CopyFrom(self._clock())
-                    events: list[Message] = [finished]
-                    if context.world is not None:
-                        reason = ev.WorldCheckpointed.REASON_SKILL_FINISHED
-                        events.append(self._checkpoint(reason, call.call_id))
-                    try:
-                        await self._commit(events, applied=False)
-                    except Exception as exc:
-                        if not cannot_write(exc):  # else held until the log writes again
-                            finished = _not_recorded(call, finished, exc)
-                        continue
-                    self._calls.pop(call.call_id, None)
                     await self._advance_locked()
-                    return
-        finally:
-            current = self._calls.get(call.call_id)
-            if current is not None and current[1] is context:
-                self._calls.pop(call.call_id, None)
+                    if not self._stale:
+                        return
+                await asyncio.sleep(delay)  # the log cannot even be read: wait, read again
+                delay = min(delay * 2, MAX_BACKOFF)
 
-    async def _call_skill(self, call: SkillCall, context: SkillContext) -> ev.SkillCallFinished:
-        skill = self._skills.get(call.skill_id)
-        params = None
-        if skill.parameter_type is not None:
-            params = skill.parameter_type()
-            if call.parameters.type_url:
-                call.parameters.Unpack(params)
-        timeout = self._execute_timeout(call)
-        try:
-            result = await asyncio.wait_for(skill.execute(params, context), timeout)
-        except SkillCanceled:
-            return ev.SkillCallFinished(outcome=Outcome.OUTCOME_CANCELED)
-        except SkillError as exc:
-            return ev.SkillCallFinished(outcome=Outcome.OUTCOME_FAILED, status=exc.status)
-        except TimeoutError:
-            status = skill_status(
-                f"skill {call.skill_id} timed out after {timeout} s", code=SKILL_TIMED_OUT
-            )
-            return ev.SkillCallFinished(
-                outcome=Outcome.OUTCOME_FAILED, status=status, timed_out=True
-            )
-        except asyncio.CancelledError:
-            raise
-        except Exception as exc:  # a skill bug must fail its node, not the executive
-            log.exception("skill %s raised", call.skill_id)
-            status = skill_status(
-                f"skill {call.skill_id} raised {type(exc).__name__}: {exc}", code=SKILL_RAISED
-            )
-            return ev.SkillCallFinished(outcome=Outcome.OUTCOME_FAILED, status=status)
-        finished = ev.SkillCallFinished(outcome=Outcome.OUTCOME_SUCCEEDED)
-        if result is not None:
-            packed = any_pb2.Any()
-            packed.Pack(result)
-            finished.result.CopyFrom(packed)
-        return finished
-
-    def _execute_timeout(self, call: SkillCall) -> float | None:
-        assert self.state.index is not None
-        node = self.state.index.info(call.key).node
-        options = node.task.call_behavior.skill_execution_options
-        if options.HasField("execute_timeout"):
-            return options.execute_timeout.ToTimedelta().total_seconds()
-        return None
+        self._driver = asyncio.create_task(drive(), name=f"{self.name}/drive")
+        self._driver.add_done_callback(log_if_failed)
 
 
 def _not_recorded(
@@ -710,45 +469,3 @@ def _not_recorded(
         code=RESULT_NOT_RECORDED,
     )
     return ev.SkillCallFinished(call_id=call.call_id, outcome=Outcome.OUTCOME_FAILED, status=status)
-
-
-def _log_if_failed(task: asyncio.Task[None]) -> None:
-    """No task of an operation dies silently: a bug in one is logged where it happened."""
-    if not task.cancelled() and task.exception() is not None:
-        log.error("task %s failed", task.get_name(), exc_info=task.exception())
-
-
-SUMMARIES_PER_APPEND = 1000
-
-
-def at_rest_summary(
-    s: OperationState, metadata: run_metadata_pb2.RunMetadata | None = None
-) -> ev.OperationAtRest:
-    """The summary of a folded, finished operation that start-up may take instead of folding
-    its stream, as long as the stream is still at its version; `metadata` is the view of this
-    state if the caller has it (else it is rendered)."""
-    summary = ev.OperationAtRest(
-        name=s.name,
-        version=s.version,
-        metadata=run_metadata(s) if metadata is None else metadata,
-        error_code=s.error_code,
-        has_result=s.result is not None,
-    )
-    if s.error is not None:
-        summary.error.CopyFrom(s.error)
-    if s.result is not None:
-        summary.result.CopyFrom(s.result)
-    return summary
-
-
-async def record_at_rest(store: Recorder, summaries: Sequence[ev.OperationAtRest]) -> None:
-    """Best effort, after the operations' commits: a start-up that finds no summary (or an
-    older one) takes the operation from its lifecycle and folds it when it is first shown,
-    which is only slower."""
-    try:
-        for start in range(0, len(summaries), SUMMARIES_PER_APPEND):
-            batch = codec.encode_all(summaries[start : start + SUMMARIES_PER_APPEND])
-            await store.append(AT_REST_STREAM, batch, ANY_VERSION)
-    except Exception:
-        names = ", ".join(s.name for s in summaries[:3]) + (", ..." if len(summaries) > 3 else "")
-        log.exception("could not record %s at rest; start-up will fold them", names)

@@ -18,13 +18,12 @@ from google.protobuf import timestamp_pb2
 
 from eventstore import Recorder, StoredEvent
 from executive import codec
-from executive.aggregate import stream_name
 from executive.errors import InvalidRequestError
 from executive.lifecycle import TERMINAL
+from executive.streams import OPERATION_PREFIX
 
 S = run_metadata_pb2.RunMetadata.State
 Run = audit_pb2.Run
-OPERATION_PREFIX = stream_name("")
 DEFAULT_PAGE_SIZE = 50
 MAX_PAGE_SIZE = 500
 CREATING_COMMANDS = frozenset({"CreateOperation", "ForkRun"})

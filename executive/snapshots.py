@@ -12,8 +12,8 @@ from google.protobuf import timestamp_pb2
 from eventstore import ANY_VERSION, Recorder
 from executive import codec
 from executive.errors import OperationNotFoundError
+from executive.streams import SNAPSHOT_STREAM
 
-SNAPSHOT_STREAM = "blackboard-snapshots"
 MAX_PAGE = 200
 
 

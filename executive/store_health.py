@@ -27,12 +27,12 @@ from google.protobuf import timestamp_pb2
 from eventstore import ANY_VERSION, ConcurrencyError, Recorder, StorageError, StoreClosedError
 from executive import codec
 from executive.errors import StoreUnavailableError
+from executive.streams import EXECUTIVE_STREAM
 
 log = logging.getLogger("executive.store")
 
 Clock = Callable[[], timestamp_pb2.Timestamp]
 
-OUTAGE_STREAM = "executive"  # the stream of facts that concern no one operation
 FIRST_BACKOFF = 0.05  # seconds
 MAX_BACKOFF = 2.0
 
@@ -115,7 +115,7 @@ class StoreHealth:
                 failed_writes=self._failed_writes,
             )
             try:
-                await self._store.append(OUTAGE_STREAM, codec.encode_all([record]), ANY_VERSION)
+                await self._store.append(EXECUTIVE_STREAM, codec.encode_all([record]), ANY_VERSION)
             except Exception as exc:
                 self._failed_writes += 1
                 if not cannot_write(exc):

@@ -17,9 +17,10 @@ from google.protobuf.message import Message
 from bt.engine import suspend_events
 from eventstore import Recorder, StoredEvent
 from executive import codec
-from executive.aggregate import OperationState, fold, stream_name, transition
+from executive.aggregate import OperationState, fold, transition
 from executive.audit import SeqOutOfRangeError
 from executive.errors import InvalidRequestError, OperationNotFoundError, PreconditionError
+from executive.streams import stream_name
 from executive.views import run_metadata
 
 S = run_metadata_pb2.RunMetadata.State

@@ -21,7 +21,7 @@ from eventstore import open_sqlite
 from executive import aggregate, codec
 from executive.aggregate import fold, fold_lifecycle, stream_name
 from executive.client import metadata_of, state_of
-from executive.operation import AT_REST_STREAM, Operation
+from executive.streams import AT_REST_STREAM
 from tests.conftest import Cell, fail, log, task, tree, wait
 from tests.trees import S, blackboard, error_status, node, result, root, seq, state
 
@@ -93,8 +93,8 @@ def _write_log(cell: Cell) -> dict[str, str]:
 FINISHED = ("succeeded", "failed", "timed out", "canceled", "rerun")
 
 
-async def _no_summary(self: Operation, metadata: object = None) -> None:
-    return None  # Operation._record_at_rest, switched off
+async def _no_summary(store: object, summaries: object) -> None:
+    return None  # the operation's record_at_rest, switched off
 
 
 @pytest.mark.parametrize(
@@ -108,7 +108,7 @@ def test_finished_operations_are_shown_as_a_full_fold_shows_them(
     cell = Cell(tmp_path / "x.db", max_operations=20)
     try:
         with monkeypatch.context() as without:
-            without.setattr(Operation, "_record_at_rest", _no_summary)
+            without.setattr("executive.operation.record_at_rest", _no_summary)
             ops = _write_log(cell)
             listed = {op.name: op for op in cell.client.list()}
             before = {name: cell.client.get(name) for name in ops.values()}
@@ -182,7 +182,7 @@ def test_a_finished_operation_without_summary_takes_commands(
     cell = Cell(tmp_path / "x.db", max_operations=2)
     try:
         with monkeypatch.context() as without:
-            without.setattr(Operation, "_record_at_rest", _no_summary)
+            without.setattr("executive.operation.record_at_rest", _no_summary)
             op = cell.client.create(tree(root(seq(log("kept", name="l", into="k"), name="s"))))
             cell.client.start(op.name)
             cell.client.wait_stopped(op.name)
