@@ -14,6 +14,7 @@ from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from executive_pb.executive.v1 import audit_pb2
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import (
     behavior_tree_pb2,
@@ -25,7 +26,7 @@ from google.protobuf.message import Message
 
 from bt.load import TreeValidationError, load_tree
 from eventstore import ANY_VERSION, NO_STREAM, Recorder
-from executive import aggregate, codec
+from executive import aggregate, codec, timetravel
 from executive.aggregate import OperationState, fold, stream_name
 from executive.at_rest import at_rest_summary, record_at_rest
 from executive.errors import (
@@ -274,6 +275,39 @@ class Executive:
         return op
 
     # -- commands ------------------------------------------------------------------------------
+
+    async def create_operation(
+        self, request: executive_service_pb2.CreateOperationRequest, actor: Actor
+    ) -> Operation:
+        """CreateOperation: a behavior tree, loaded and validated, as a new operation; a
+        request without one (a process asset) is refused, and recorded so."""
+        kind = request.WhichOneof("runnable_type")
+        if kind != "behavior_tree":
+            error = (
+                PreconditionError(
+                    "process_id: process assets are not supported by this "
+                    "executive; upload the behavior_tree instead"
+                )
+                if kind == "process_id"
+                else InvalidRequestError("runnable_type: set behavior_tree")
+            )
+            await self.record_rejection(actor.record("CreateOperation", request), error)
+            raise error
+        return await self.create(request.behavior_tree, actor, request)
+
+    async def fork(self, request: audit_pb2.ForkRunRequest, actor: Actor) -> Operation:
+        """ForkRun: a new SUSPENDED operation from a past run as it was after `request.seq`
+        (its history copied), refused and recorded so if that moment cannot be forked."""
+        record = actor.record("ForkRun", request)
+        try:
+            moment = await timetravel.moment(self.store, request.name, request.seq)
+            timetravel.check_forkable(moment)  # before the room check: say what is wrong first
+        except ExecutiveError as exc:
+            await self.record_rejection(record, exc)
+            raise
+        return await self.create_from(
+            lambda name, now: timetravel.fork_events(moment, name, now), record
+        )
 
     async def create(
         self, tree: behavior_tree_pb2.BehaviorTree, actor: Actor, request: Message

@@ -68,14 +68,5 @@ class AuditServicer(pb_grpc.AuditServicer):
     async def ForkRun(
         self, request: pb.ForkRunRequest, context: grpc.aio.ServicerContext
     ) -> operations_pb2.Operation:
-        record = actor_of(context).record("ForkRun", request)
-        try:
-            moment = await timetravel.moment(self.app.store, request.name, request.seq)
-            timetravel.check_forkable(moment)  # before the room check: say what is wrong first
-        except ExecutiveError as exc:
-            await self.app.record_rejection(record, exc)
-            raise
-        op = await self.app.create_from(
-            lambda name, now: timetravel.fork_events(moment, name, now), record
-        )
+        op = await self.app.fork(request, actor_of(context))
         return views.operation(op.committed_state(), op.metadata())

@@ -16,7 +16,6 @@ from google.protobuf import empty_pb2
 
 from executive import aggregate, controls, views
 from executive.application import Executive
-from executive.errors import InvalidRequestError, PreconditionError
 from executive.lifecycle import TERMINAL
 from executive.operation import Operation
 from executive.service.actor import actor_of
@@ -42,20 +41,7 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
     async def CreateOperation(
         self, request: pb.CreateOperationRequest, context: grpc.aio.ServicerContext
     ) -> operations_pb2.Operation:
-        actor = actor_of(context)
-        kind = request.WhichOneof("runnable_type")
-        if kind != "behavior_tree":
-            error = (
-                PreconditionError(
-                    "process_id: process assets are not supported by this "
-                    "executive; upload the behavior_tree instead"
-                )
-                if kind == "process_id"
-                else InvalidRequestError("runnable_type: set behavior_tree")
-            )
-            await self.app.record_rejection(actor.record("CreateOperation", request), error)
-            raise error
-        return await _op(await self.app.create(request.behavior_tree, actor, request))
+        return await _op(await self.app.create_operation(request, actor_of(context)))
 
     @translate_errors
     async def ListOperations(
