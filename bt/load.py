@@ -13,9 +13,12 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Protocol
 
+from google.protobuf.message import DecodeError
+
 from bt.cel import CelError, compile_expression
 from bt.model import BehaviorTree, Condition, Node, node_kind, own_conditions, slot_children
 from bt.paths import PathError, parse_path
+from bt.values import UnresolvableTypeError, duration_problem, unpack
 
 TREE_ID_PATTERN = re.compile(r"[a-zA-Z0-9][a-zA-Z0-9_-]*")
 MAX_NODES = 10_000
@@ -213,6 +216,19 @@ class _Loader:
                 tree_id,
                 node,
             )
+        if given:
+            try:
+                unpack(call.parameters)
+            except (UnresolvableTypeError, DecodeError) as exc:
+                raise self._error(f"parameters: do not parse as {given}: {exc}", tree_id, node)
+        options = call.skill_execution_options
+        if options.HasField("execute_timeout"):
+            if problem := duration_problem(options.execute_timeout):
+                raise self._error(
+                    f"skill_execution_options.execute_timeout: not a valid Duration: {problem}",
+                    tree_id,
+                    node,
+                )
         for i, assignment in enumerate(call.assignments):
             where = f"call_behavior.assignments[{i}]"
             try:

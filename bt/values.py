@@ -72,8 +72,10 @@ __all__ = [
     "ConversionError",
     "Uint",
     "UnresolvableTypeError",
+    "duration_problem",
     "from_cel",
     "full_name",
+    "timestamp_problem",
     "to_any",
     "to_cel",
     "to_json_value",
@@ -373,3 +375,30 @@ def _json_value_of_object(value: object) -> struct_pb2.Value:
             ) from error
         return result
     raise ConversionError(f"cannot convert a {type(value).__name__} into a JSON value")
+
+
+# The ranges google/protobuf/duration.proto and timestamp.proto allow.
+MAX_DURATION_SECONDS: Final = 315_576_000_000
+MIN_TIMESTAMP_SECONDS: Final = -62_135_596_800  # 0001-01-01T00:00:00Z
+MAX_TIMESTAMP_SECONDS: Final = 253_402_300_799  # 9999-12-31T23:59:59Z
+
+
+def duration_problem(value: duration_pb2.Duration) -> str:
+    """Why `value` is not a valid Duration ("" if it is): converting it would overflow."""
+    seconds, nanos = value.seconds, value.nanos
+    if not -MAX_DURATION_SECONDS <= seconds <= MAX_DURATION_SECONDS:
+        return f"seconds {seconds} is outside ±{MAX_DURATION_SECONDS}"
+    if not -999_999_999 <= nanos <= 999_999_999:
+        return f"nanos {nanos} is outside ±999999999"
+    if seconds and nanos and (seconds < 0) != (nanos < 0):
+        return f"seconds {seconds} and nanos {nanos} differ in sign"
+    return ""
+
+
+def timestamp_problem(value: timestamp_pb2.Timestamp) -> str:
+    """Why `value` is not a valid Timestamp ("" if it is)."""
+    if not MIN_TIMESTAMP_SECONDS <= value.seconds <= MAX_TIMESTAMP_SECONDS:
+        return f"seconds {value.seconds} is outside years 1 to 9999"
+    if not 0 <= value.nanos <= 999_999_999:
+        return f"nanos {value.nanos} is outside 0 to 999999999"
+    return ""

@@ -16,6 +16,7 @@ from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import run_metadata_pb2
 from google.protobuf import timestamp_pb2
 
+from bt.values import timestamp_problem
 from eventstore import Recorder, StoredEvent
 from executive import codec
 from executive.aggregate import stream_name
@@ -96,6 +97,10 @@ def _check(request: audit_pb2.ListRunsRequest) -> None:
             raise InvalidRequestError(f"states: {state} is not a RunMetadata.State")
     if request.page_size < 0:
         raise InvalidRequestError(f"page_size must be >= 0, not {request.page_size}")
+    for bound in ("since", "until"):
+        problem = timestamp_problem(getattr(request, bound))
+        if problem:
+            raise InvalidRequestError(f"{bound}: not a valid Timestamp: {problem}")
     if (
         request.HasField("since")
         and request.HasField("until")

@@ -44,6 +44,7 @@ class ServeConfig:
     # Keep the log's head (seq, hash) in this file after every commit; on start the log must
     # still contain it, which detects a truncated tail. Best kept out of reach of the db's editors.
     head_file: Path | None = None
+    scenes_dir: Path | None = None  # where scenes are read and saved (default: sim/scenes)
 
 
 def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
@@ -66,15 +67,16 @@ def _world_host(config: ServeConfig) -> WorldHost | None:
         return None
     from executive.world import WorldHost  # pydrake loads only for an executive with a cell
 
+    where = {"scenes_dir": config.scenes_dir} if config.scenes_dir is not None else {}
     if config.meshcat:
         from sim.view import start_meshcat
 
         # A live view is stepped on the event loop's thread (Meshcat's), paced at real time.
         meshcat = start_meshcat()
         print(f"meshcat: {meshcat.web_url()}", flush=True)
-        return WorldHost(config.scene, meshcat=meshcat, realtime_rate=1.0)
+        return WorldHost(config.scene, meshcat=meshcat, realtime_rate=1.0, **where)
     # Stepping in a worker thread keeps the gRPC server answering while the arm moves.
-    return WorldHost(config.scene, run_in_thread=True)
+    return WorldHost(config.scene, run_in_thread=True, **where)
 
 
 @dataclass

@@ -5,9 +5,11 @@ from __future__ import annotations
 from google.protobuf import duration_pb2, wrappers_pb2
 from google.protobuf.message import Message
 
+from bt.values import duration_problem
 from skills.base import Skill, SkillContext, SkillError, skill_status
 
 FAIL_REQUESTED = 1
+BAD_DURATION = 2
 
 
 class NoopSkill(Skill):
@@ -25,6 +27,8 @@ class WaitSkill(Skill):
 
     async def execute(self, parameters: Message | None, context: SkillContext) -> None:
         assert isinstance(parameters, duration_pb2.Duration)
+        if problem := duration_problem(parameters):  # set by an assignment at run time
+            raise SkillError(skill_status(f"not a valid Duration: {problem}", code=BAD_DURATION))
         await context.sleep(parameters.ToTimedelta().total_seconds())
 
 

@@ -27,10 +27,26 @@ log = logging.getLogger("executive.service")
 T = TypeVar("T")
 
 
+# A message quotes what the client sent (a name, a key); the status travels in trailers, which
+# clients refuse beyond 8 KiB (RESOURCE_EXHAUSTED), so a long echo is cut.
+MAX_MESSAGE_CHARS = 1000
+
+
+def shortened(text: str) -> str:
+    if len(text) <= MAX_MESSAGE_CHARS:
+        return text
+    return f"{text[:MAX_MESSAGE_CHARS]}... ({len(text)} characters)"
+
+
 def to_status(exc: ExecutiveError) -> status_pb2.Status:
+    extended = ExtendedStatus()
+    extended.CopyFrom(exc.extended_status())
+    extended.title = shortened(extended.title)
+    if extended.HasField("user_report"):
+        extended.user_report.message = shortened(extended.user_report.message)
     detail = any_pb2.Any()
-    detail.Pack(exc.extended_status())
-    return status_pb2.Status(code=exc.grpc_code, message=exc.message, details=[detail])
+    detail.Pack(extended)
+    return status_pb2.Status(code=exc.grpc_code, message=shortened(exc.message), details=[detail])
 
 
 def internal_status(exc: BaseException) -> status_pb2.Status:

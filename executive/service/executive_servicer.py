@@ -14,6 +14,7 @@ from executive_pb.intrinsic.executive import executive_service_pb2_grpc as pb_gr
 from google.longrunning import operations_pb2
 from google.protobuf import empty_pb2
 
+from bt.values import duration_problem
 from executive import aggregate, controls, views
 from executive.application import Executive
 from executive.errors import InvalidRequestError, PreconditionError
@@ -118,11 +119,11 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
         self, request: operations_pb2.WaitOperationRequest, context: grpc.aio.ServicerContext
     ) -> operations_pb2.Operation:
         op = self.app.get(request.name)
-        timeout = (
-            request.timeout.ToTimedelta().total_seconds()
-            if request.HasField("timeout")
-            else DEFAULT_WAIT_S
-        )
+        timeout = DEFAULT_WAIT_S
+        if request.HasField("timeout"):
+            if problem := duration_problem(request.timeout):
+                raise InvalidRequestError(f"timeout: not a valid Duration: {problem}")
+            timeout = request.timeout.ToTimedelta().total_seconds()
         remaining = context.time_remaining()
         if remaining is not None:
             timeout = min(timeout, max(remaining - DEADLINE_MARGIN_S, 0.0))

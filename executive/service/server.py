@@ -22,7 +22,9 @@ from executive.application import Executive
 from executive.service.audit_servicer import AuditServicer
 from executive.service.blackboard_servicer import BlackboardServicer
 from executive.service.catalog_servicer import SkillCatalogServicer
+from executive.service.decoding import ParseRequests
 from executive.service.executive_servicer import ExecutiveServicer
+from executive.service.health import HealthServicer
 
 SERVICE_NAMES = (
     executive_service_pb2.DESCRIPTOR.services_by_name["ExecutiveService"].full_name,
@@ -40,10 +42,11 @@ async def build_server(
     """A ready (not yet started) server bound to `address`; returns it, its port and its
     health service (which a stopping executive turns NOT_SERVING)."""
     server = grpc.aio.server(
+        interceptors=[ParseRequests()],
         options=[
             ("grpc.max_receive_message_length", MAX_MESSAGE_BYTES),
             ("grpc.max_send_message_length", MAX_MESSAGE_BYTES),
-        ]
+        ],
     )
     executive_service_pb2_grpc.add_ExecutiveServiceServicer_to_server(
         ExecutiveServicer(app), server
@@ -63,7 +66,7 @@ async def build_server(
 
         sim_pb2_grpc.add_WorldServicer_to_server(WorldServicer(app.world), server)
         names.append(sim_pb2.DESCRIPTOR.services_by_name["World"].full_name)
-    health_servicer = health.aio.HealthServicer()
+    health_servicer = HealthServicer()
     health_pb2_grpc.add_HealthServicer_to_server(health_servicer, server)
     for name in (*names, ""):
         await health_servicer.set(name, health_pb2.HealthCheckResponse.SERVING)

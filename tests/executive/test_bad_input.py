@@ -6,10 +6,13 @@ import asyncio
 
 import grpc
 import pytest
+from executive_pb.executive.v1 import audit_pb2, audit_pb2_grpc
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import executive_service_pb2 as pb
 from executive_pb.intrinsic.status import extended_status_pb2
+from google.longrunning import operations_pb2
 from google.protobuf import any_pb2, wrappers_pb2
+from grpc_health.v1 import health_pb2, health_pb2_grpc
 from grpc_status import rpc_status
 
 from eventstore import open_sqlite
@@ -60,6 +63,17 @@ BAD_TREES = {
         + NOOP
         + " } } }",
         "both children and branches",
+    ),
+    "parameters that do not parse": (
+        'tree_id: "t" root { id: 2 task { call_behavior { skill_id: "executive.wait" '
+        'parameters { type_url: "type.googleapis.com/google.protobuf.Duration" '
+        'value: "\\377\\377\\377" } } } }',
+        "node 2: parameters: do not parse as google.protobuf.Duration",
+    ),
+    "execute_timeout out of range": (
+        'tree_id: "t" root { id: 3 task { call_behavior { skill_id: "executive.noop" '
+        "skill_execution_options { execute_timeout { seconds: 9223372036854775807 } } } } }",
+        "node 3: skill_execution_options.execute_timeout: not a valid Duration: seconds",
     ),
     "uploaded called_tree_state": (
         'tree_id: "t" root { id: 9 task { call_behavior { skill_id: "executive.noop" } '
@@ -131,3 +145,90 @@ def test_parameters_on_start_are_refused(cell: Cell) -> None:
         cell.client.start(op.name, parameters=params)
     assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
     assert "parameters" in err.value.details()
+
+
+# -- found by tests/fuzz ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("path", "streaming"),
+    [
+        ("/intrinsic_proto.executive.ExecutiveService/CreateOperation", False),
+        ("/intrinsic_proto.executive.ExecutiveBlackboard/GetBlackboardValue", False),
+        ("/executive.v1.Audit/StreamEvents", True),
+        ("/grpc.health.v1.Health/Check", False),
+    ],
+)
+def test_a_request_that_does_not_parse_is_invalid_argument(
+    cell: Cell, path: str, streaming: bool
+) -> None:
+    """Was UNKNOWN ("Unexpected DecodeError"), from gRPC's own deserializer."""
+    for garbage in (b"\xff\xff\xff", b"\x0a\x05ab"):  # a corrupt tag; a field cut short
+        call = (cell.client.channel.unary_stream if streaming else cell.client.channel.unary_unary)(
+            path
+        )
+        with pytest.raises(grpc.RpcError) as err:
+            answer = call(garbage, timeout=10)
+            if streaming:
+                list(answer)
+        assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT, err.value.details()
+        assert path in err.value.details() and "does not parse" in err.value.details()
+
+
+def test_health_lists_the_services_and_names_an_unknown_one(cell: Cell) -> None:
+    """List was UNIMPLEMENTED (logging an error); Check of an unknown name said nothing."""
+    stub = health_pb2_grpc.HealthStub(cell.client.channel)
+    listed = stub.List(health_pb2.HealthListRequest(), timeout=10).statuses
+    assert listed[""].status == health_pb2.HealthCheckResponse.SERVING
+    assert listed[pb.DESCRIPTOR.services_by_name["ExecutiveService"].full_name].status == (
+        health_pb2.HealthCheckResponse.SERVING
+    )
+    with pytest.raises(grpc.RpcError) as err:
+        stub.Check(health_pb2.HealthCheckRequest(service="no.such.Service"), timeout=10)
+    assert err.value.code() == grpc.StatusCode.NOT_FOUND
+    assert "no.such.Service" in err.value.details()
+
+
+def test_wait_operation_with_a_timeout_out_of_range_is_invalid_argument(cell: Cell) -> None:
+    """Was INTERNAL (OverflowError converting the Duration)."""
+    op = cell.client.create(tree(f'tree_id: "t" root {NOOP}'))
+    request = operations_pb2.WaitOperationRequest(name=op.name)
+    request.timeout.seconds = 2**63 - 1
+    with pytest.raises(grpc.RpcError) as err:
+        cell.client.stub.WaitOperation(request, timeout=10)
+    assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+    assert "timeout: not a valid Duration" in err.value.details()
+
+
+def test_list_runs_with_a_timestamp_out_of_range_is_invalid_argument(cell: Cell) -> None:
+    """Was INTERNAL (ValueError converting the Timestamp)."""
+    stub = audit_pb2_grpc.AuditStub(cell.client.channel)
+    request = audit_pb2.ListRunsRequest()
+    request.since.seconds = -(2**63)
+    with pytest.raises(grpc.RpcError) as err:
+        stub.ListRuns(request, timeout=10)
+    assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+    assert "since: not a valid Timestamp" in err.value.details()
+
+
+def test_a_wait_for_a_duration_out_of_range_fails_its_node(cell: Cell) -> None:
+    """Was a skill raising OverflowError (logged as a bug); now the skill fails, saying why."""
+    op = cell.client.create(
+        tree(
+            'tree_id: "t" root { task { call_behavior { skill_id: "executive.wait" parameters { '
+            "[type.googleapis.com/google.protobuf.Duration] { seconds: 9223372036854775807 } "
+            "} } } }"
+        )
+    )
+    cell.client.start(op.name)
+    done = cell.client.wait_stopped(op.name)
+    assert done.error.code != 0
+    assert "not a valid Duration: seconds 9223372036854775807" in done.error.message
+
+
+def test_an_error_quoting_a_huge_name_is_shortened_not_resource_exhausted(cell: Cell) -> None:
+    """Was RESOURCE_EXHAUSTED at the client: the echoed name made the trailers exceed 8 KiB."""
+    with pytest.raises(grpc.RpcError) as err:
+        cell.client.stub.GetOperation(operations_pb2.GetOperationRequest(name="a" * 20_000))
+    assert err.value.code() == grpc.StatusCode.NOT_FOUND
+    assert err.value.details().endswith("... (20022 characters)"), err.value.details()[-80:]
