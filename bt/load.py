@@ -220,15 +220,16 @@ class _Loader:
             try:
                 unpack(call.parameters)
             except (UnresolvableTypeError, DecodeError) as exc:
-                raise self._error(f"parameters: do not parse as {given}: {exc}", tree_id, node)
-        options = call.skill_execution_options
-        if options.HasField("execute_timeout"):
-            if problem := duration_problem(options.execute_timeout):
                 raise self._error(
-                    f"skill_execution_options.execute_timeout: not a valid Duration: {problem}",
-                    tree_id,
-                    node,
-                )
+                    f"parameters: do not parse as {given}: {exc}", tree_id, node
+                ) from exc
+        timeout = call.skill_execution_options.execute_timeout
+        if problem := duration_problem(timeout):  # unset is 0 s: valid
+            raise self._error(
+                f"skill_execution_options.execute_timeout: not a valid Duration: {problem}",
+                tree_id,
+                node,
+            )
         for i, assignment in enumerate(call.assignments):
             where = f"call_behavior.assignments[{i}]"
             try:
