@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from executive_pb.executive.v1 import events_pb2 as ev
 from google.protobuf import any_pb2, timestamp_pb2
-from google.protobuf.message import Message
+from google.protobuf.message import DecodeError, Message
 
 from bt.state import PROCESS_SCOPE
+from bt.values import UnresolvableTypeError, to_cel
 from executive.aggregate import OperationState
 from executive.errors import InvalidRequestError, OperationNotFoundError
 
@@ -56,11 +57,25 @@ def _counter_events(s: OperationState, key: str, value: any_pb2.Any) -> list[Mes
     return out
 
 
+def check_value(value: any_pb2.Any) -> None:
+    """A value whose bytes do not parse as the type it names (an item of an AnyList too) is
+    refused here: conditions reading it would fail on it later. Unknown types may be stored."""
+    try:
+        to_cel(value)
+    except UnresolvableTypeError:
+        pass
+    except DecodeError as exc:
+        raise InvalidRequestError(
+            f"value.value: does not parse as {value.type_url.rpartition('/')[2]}: {exc}"
+        ) from exc
+
+
 def decide_update(key: str, scope: str, value: any_pb2.Any):  # type: ignore[no-untyped-def]
     if not key:
         raise InvalidRequestError("value.key must not be empty")
 
     def decide(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Message]:
+        check_value(value)  # in the decision: the refusal is recorded with the command
         return [
             ev.BlackboardValueSet(scope=scope_of(scope), key=key, value=value),
             *_counter_events(s, key, value),

@@ -8,6 +8,10 @@ import grpc
 import pytest
 from executive_pb.executive.v1 import audit_pb2, audit_pb2_grpc
 from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive import (
+    blackboard_service_pb2,
+    blackboard_service_pb2_grpc,
+)
 from executive_pb.intrinsic.executive import executive_service_pb2 as pb
 from executive_pb.intrinsic.status import extended_status_pb2
 from google.longrunning import operations_pb2
@@ -89,6 +93,11 @@ def rejections(cell: Cell) -> list[ev.CommandRecorded]:
             return [codec.decode(r) for r in await store.read_stream(EXECUTIVE_STREAM)]
 
     return asyncio.run(read())
+
+
+async def _stream(cell: Cell, stream: str) -> list:  # type: ignore[type-arg]
+    async with await open_sqlite(cell.db) as store:
+        return await store.read_stream(stream)
 
 
 async def _streams(cell: Cell) -> list[str]:
@@ -232,3 +241,29 @@ def test_an_error_quoting_a_huge_name_is_shortened_not_resource_exhausted(cell: 
         cell.client.stub.GetOperation(operations_pb2.GetOperationRequest(name="a" * 20_000))
     assert err.value.code() == grpc.StatusCode.NOT_FOUND
     assert err.value.details().endswith("... (20022 characters)"), err.value.details()[-80:]
+
+
+def test_a_blackboard_value_that_does_not_parse_is_refused_and_recorded(cell: Cell) -> None:
+    """Was INTERNAL (DecodeError) for a loop counter's key; for any other key it was stored,
+    and a condition reading it then failed inside the engine."""
+    loop = (
+        'tree_id: "t" root { loop { do '
+        + NOOP
+        + ' max_times: 2 loop_counter_blackboard_key: "i" } }'
+    )
+    op = cell.client.create(tree(loop))
+    stub = blackboard_service_pb2_grpc.ExecutiveBlackboardStub(cell.client.channel)
+    for key, type_name in (("i", "Int64Value"), ("other", "Duration")):
+        request = blackboard_service_pb2.UpdateBlackboardValueRequest()
+        request.value.operation_name, request.value.key = op.name, key
+        request.value.value.type_url = f"type.googleapis.com/google.protobuf.{type_name}"
+        request.value.value.value = b"\xff\xff\xff"
+        with pytest.raises(grpc.RpcError) as err:
+            stub.UpdateBlackboardValue(request, timeout=10)
+        assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+        assert f"value.value: does not parse as google.protobuf.{type_name}" in (
+            err.value.details()
+        )
+    records = [codec.decode(r) for r in asyncio.run(_stream(cell, f"operation-{op.name}"))]
+    refused = [r for r in records if isinstance(r, ev.CommandRecorded) and not r.accepted]
+    assert [r.command for r in refused] == ["UpdateBlackboardValue"] * 2

@@ -260,15 +260,16 @@ class MessageStrategies:
                 f.message_type.fields_by_name["key"],
                 f.message_type.fields_by_name["value"],
             )
+            # Pairs, not st.dictionaries: keys may come from the vocabulary, and unique keys
+            # would make the number of draws depend on it (hypothesis calls that flaky).
             entries = draw(
-                st.dictionaries(
-                    self._value(key_f, depth),
-                    self._value(value_f, depth),
+                st.lists(
+                    st.tuples(self._value(key_f, depth), self._value(value_f, depth)),
                     max_size=self.max_repeated,
                 )
             )
             target = getattr(message, f.name)
-            for k, v in entries.items():
+            for k, v in entries:
                 if value_f.type == FD.TYPE_MESSAGE:
                     target[k].CopyFrom(v)
                 else:

@@ -48,6 +48,8 @@ from tests.trees import branch, cel, data, loop, seq
 EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "1000"))
 SHARES = {"messages": 0.6, "bytes": 0.25, "runs": 0.15}
 RUN_COMMANDS = 6  # random commands aimed at each valid-ish run
+# pytest's 120 s per test is for 1000 examples; the long run needs more.
+long_enough = pytest.mark.timeout(max(120, EXAMPLES // 4))
 
 EXECUTIVE = "intrinsic_proto.executive.ExecutiveService"
 BLACKBOARD = "intrinsic_proto.executive.ExecutiveBlackboard"
@@ -136,6 +138,7 @@ def test_reflection_lists_every_service_and_all_are_fuzzed(fuzz: FuzzClient) -> 
 # -- random messages ----------------------------------------------------------------------------
 
 
+@long_enough
 def test_random_messages_to_every_rpc(fuzz: FuzzClient) -> None:
     strategies = MessageStrategies(fuzz.vocab)
 
@@ -160,6 +163,7 @@ def test_random_messages_to_every_rpc(fuzz: FuzzClient) -> None:
 # -- random bytes -------------------------------------------------------------------------------
 
 
+@long_enough
 def test_random_bytes_as_the_serialized_request(fuzz: FuzzClient) -> None:
     strategies = MessageStrategies(fuzz.vocab, depth=3)
 
@@ -191,32 +195,65 @@ def aim(request: Message, name: str) -> Message:
     return request
 
 
+def _nodes(node: BehaviorTree.Node) -> Iterator[BehaviorTree.Node]:
+    """`node` and every node below it, through any field (children, tries, do, then...)."""
+    yield node
+    for field, value in node.ListFields():
+        if field.type != field.TYPE_MESSAGE:
+            continue
+        for item in value if field.is_repeated else [value]:
+            if isinstance(item, BehaviorTree.Node):
+                yield from _nodes(item)
+            else:
+                for inner, inner_value in item.ListFields():
+                    if inner.message_type is BehaviorTree.Node.DESCRIPTOR:
+                        for child in inner_value if inner.is_repeated else [inner_value]:
+                            yield from _nodes(child)
+
+
+@long_enough
 def test_valid_ish_runs_with_random_commands(fuzz: FuzzClient) -> None:
     strategies = MessageStrategies(fuzz.vocab, depth=3)
     commands = _method(fuzz, *AIMED).flatmap(
         lambda m: st.tuples(st.just(m), strategies.of(m.input), st.booleans())
     )
     start = fuzz.by_path[f"/{EXECUTIVE}/StartOperation"]
+    create = fuzz.by_path[f"/{EXECUTIVE}/CreateOperation"]
 
     @fuzz_settings("runs")
     @given(
         text=RUN_TREES,
+        mutation=st.one_of(st.none(), strategies.of(BehaviorTree.Node.DESCRIPTOR, depth=2)),
+        where=st.integers(0, 20),
         random_start=st.booleans(),
         start_request=strategies.of(start.input),
         steps=st.lists(commands, max_size=RUN_COMMANDS),
     )
-    def one(text: str, random_start: bool, start_request: Message, steps: list[tuple]) -> None:
+    def one(
+        text: str,
+        mutation: Message | None,
+        where: int,
+        random_start: bool,
+        start_request: Message,
+        steps: list[tuple],
+    ) -> None:
         fuzz.make_room()
-        op = fuzz.cell.client.create(tree(text))
-        note(f"tree: {text}")
+        behavior_tree = tree(text)
+        if mutation is not None:  # a random node merged into one of the tree's nodes
+            nodes = list(_nodes(behavior_tree.root))
+            nodes[where % len(nodes)].MergeFrom(mutation)
+        request = executive_service_pb2.CreateOperationRequest(behavior_tree=behavior_tree)
+        _judge(fuzz, create, request, b"")
+        created = fuzz.cell.client.list()
+        name = created[0].name if created else "no-operation"
         if not random_start:
             start_request = executive_service_pb2.StartOperationRequest()
             if "sim." in text:
                 start_request.simulation_mode = sim_pb2.WORLD_MODE_FAST_PREVIEW
-        _judge(fuzz, start, aim(start_request, op.name), b"")
-        for method, request, aimed in steps:
+        _judge(fuzz, start, aim(start_request, name), b"")
+        for method, command, aimed in steps:
             fuzz.refresh()
-            _judge(fuzz, method, aim(request, op.name) if aimed else request, b"")
+            _judge(fuzz, method, aim(command, name) if aimed else command, b"")
 
     one()
 
