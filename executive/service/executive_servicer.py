@@ -17,6 +17,7 @@ from google.protobuf import empty_pb2
 from bt.values import duration_problem
 from executive import aggregate, controls, views
 from executive.application import Executive
+from executive.errors import InvalidRequestError
 from executive.lifecycle import TERMINAL
 from executive.operation import Operation
 from executive.service.actor import actor_of
