@@ -16,9 +16,10 @@ REPO = Path(__file__).resolve().parents[1]
 class ServeProcess:
     """`executive serve --db DB` on a free port; start it, then terminate or kill it."""
 
-    def __init__(self, db: Path, max_operations: int) -> None:
+    def __init__(self, db: Path, max_operations: int, extra: tuple[str, ...] = ()) -> None:
         self.db = db
         self.max_operations = max_operations
+        self.extra = extra  # more `serve` options
         self.proc: subprocess.Popen[str] | None = None
 
     def start(self) -> tuple[str, float]:
@@ -36,6 +37,7 @@ class ServeProcess:
                 "127.0.0.1:0",  # a free port each time: a restart never waits for the old one
                 "--max-operations",
                 str(self.max_operations),
+                *self.extra,
             ],
             cwd=REPO,
             stdout=subprocess.PIPE,

@@ -10,7 +10,15 @@ backend::
 Every event is hash-chained to the previous one of the log and of its stream
 (:mod:`eventstore.chain`); :func:`verify` checks the chains, against a remembered
 :class:`Head` (``open_sqlite(..., head_file=...)``) to catch a cut-off tail too.
+
+The SQL backend (SQLAlchemy, aiosqlite) is imported when first named, so that a program that
+only handles events (a command-line client reading them over gRPC) does not load it.
 """
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
 
 from .audit import Problem, VerifyReport, read_head_file, verify
 from .chain import GENESIS, Head
@@ -28,9 +36,19 @@ from .recorder import (
     StoreClosedError,
     StoredEvent,
 )
-from .sql import SQLRecorder
-from .sqlite import SQLiteRecorder, open_sqlite
-from .writer import WriterStats
+
+if TYPE_CHECKING:
+    from .sql import SQLRecorder
+    from .sqlite import SQLiteRecorder, open_sqlite
+    from .writer import WriterStats
+
+# Name -> the module that defines it, imported on first use (PEP 562).
+_BACKEND = {
+    "SQLRecorder": ".sql",
+    "SQLiteRecorder": ".sqlite",
+    "open_sqlite": ".sqlite",
+    "WriterStats": ".writer",
+}
 
 __all__ = [
     "ANY_VERSION",
@@ -56,3 +74,11 @@ __all__ = [
     "read_head_file",
     "verify",
 ]
+
+
+def __getattr__(name: str) -> object:
+    if name not in _BACKEND:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(_BACKEND[name], __name__), name)
+    globals()[name] = value
+    return value

@@ -22,6 +22,8 @@ STOPPED = frozenset({S.SUSPENDED, S.SUCCEEDED, S.FAILED, S.CANCELED})
 
 def read_tree(path: str | Path) -> behavior_tree_pb2.BehaviorTree:
     """A BehaviorTree from a .textproto/.pbtxt or .json file."""
+    from executive import any_types  # noqa: F401  (skill parameters are Anys, found by type name)
+
     text = Path(path).read_text()
     tree = behavior_tree_pb2.BehaviorTree()
     if str(path).endswith(".json") or text.lstrip().startswith("{"):

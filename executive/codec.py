@@ -9,6 +9,7 @@ from google.protobuf import json_format, message_factory
 from google.protobuf.message import DecodeError, Message
 
 from eventstore import NewEvent, ScannedEvent, StoredEvent
+from executive import any_types  # noqa: F401  (for its effect: events are printed with their Anys)
 
 _TYPES: dict[str, type[Message]] = {
     name: message_factory.GetMessageClass(desc)

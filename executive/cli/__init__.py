@@ -1,7 +1,9 @@
 """The `executive` command line.
 
 Each command lives in its own module with a `register(subparsers)` that adds its parser and sets
-`handler`; `COMMANDS` lists them in help order.
+`handler`; `COMMANDS` lists them in help order. Building the parser imports only argparse and
+rich: each handler imports what it needs (gRPC, protobuf, the log, Drake), so that `--help` and
+the commands that talk to a server start fast (`python -m bench.cli_startup`).
 """
 
 from __future__ import annotations
@@ -10,9 +12,8 @@ import argparse
 import sys
 from types import ModuleType
 
-import grpc
+from rich.markup import escape
 
-from eventstore import EventStoreError
 from executive.cli import (
     controls,
     export,
@@ -61,14 +62,35 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.handler(args))
-    except EventStoreError as exc:
-        errors.print(f"[red]event log[/]: {exc}")
-        return 3
-    except grpc.RpcError as exc:
-        errors.print(f"[red]{exc.code().name}[/]: {exc.details()}")  # type: ignore[attr-defined]
-        return 2
+    except Exception as exc:
+        said = _said(exc)
+        if said is None:
+            raise
+        errors.print(said[1])
+        return said[0]
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:  # e.g. `executive log export | head`
         sys.stderr.close()
         return 0
+
+
+def _said(exc: Exception) -> tuple[int, str] | None:
+    """The exit status and message for an error a user can act on (None: a bug, let it raise).
+    The modules are imported here, not at start-up: a handler that raised one has loaded it."""
+    import grpc
+    from google.rpc import code_pb2
+
+    from eventstore import EventStoreError
+    from executive.errors import ExecutiveError
+
+    if isinstance(exc, ExecutiveError):  # an in-process command refused, as a server would
+        return 2, f"[red]{code_pb2.Code.Name(exc.grpc_code)}[/]: {escape(exc.message)}"
+    if isinstance(exc, EventStoreError):
+        return 3, f"[red]event log[/]: {escape(str(exc))}"
+    if isinstance(exc, TimeoutError):  # ExecutiveClient.wait_for: the operation goes on
+        return 1, f"[yellow]timed out[/]: {escape(str(exc))}"
+    if isinstance(exc, grpc.RpcError):
+        code = exc.code().name  # type: ignore[attr-defined]
+        return 2, f"[red]{code}[/]: {escape(exc.details() or '')}"  # type: ignore[attr-defined]
+    return None

@@ -8,23 +8,21 @@ Both sources answer with the same messages (the Audit service's), because the se
 from __future__ import annotations
 
 import argparse
-import asyncio
 import contextlib
 import time
 from collections.abc import Coroutine, Iterator
 from pathlib import Path
-from typing import Any, Protocol, TypeVar
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
-import grpc
-from executive_pb.executive.v1 import audit_pb2 as pb
-from executive_pb.executive.v1 import audit_pb2_grpc
-from google.rpc import code_pb2
-from rich.console import RenderableType
+from rich.markup import escape
 
-from eventstore import StoredEvent, open_sqlite
-from executive import audit, integrity, runs, timetravel
-from executive.cli._common import DEFAULT_LISTEN, console, errors
-from executive.errors import ExecutiveError
+from executive.cli._common import DEFAULT_LISTEN, console, errors, is_whole_name, pick_name
+
+if TYPE_CHECKING:
+    from executive_pb.executive.v1 import audit_pb2 as pb
+    from rich.console import RenderableType
+
+    from eventstore import StoredEvent
 
 T = TypeVar("T")
 POLL_S = 0.2  # how often `--db --follow` looks for new events (another process writes them)
@@ -70,6 +68,9 @@ def open_log(args: argparse.Namespace) -> Iterator[Log]:
 
 class ServerLog:
     def __init__(self, address: str) -> None:
+        import grpc
+        from executive_pb.executive.v1 import audit_pb2_grpc
+
         self._channel = grpc.insecure_channel(address)
         self.stub = audit_pb2_grpc.AuditStub(self._channel)
 
@@ -81,6 +82,11 @@ class ServerLog:
         prefix: str = "",
         follow: bool = False,
     ) -> Iterator[StoredEvent]:
+        import grpc
+        from executive_pb.executive.v1 import audit_pb2 as pb
+
+        from executive import audit
+
         last = max(from_seq - 1, 0)
         while True:
             request = pb.StreamEventsRequest(
@@ -107,6 +113,8 @@ class ServerLog:
         return self.stub.ListRuns(request)
 
     def run_at(self, name: str, seq: int) -> pb.RunAt:
+        from executive_pb.executive.v1 import audit_pb2 as pb
+
         return self.stub.GetRunAt(pb.GetRunAtRequest(name=name, seq=seq))
 
     def verify(self, request: pb.VerifyLogRequest) -> pb.VerifyLogResponse:
@@ -120,16 +128,24 @@ class FileLog:
     """The log file itself, on a private event loop (the CLI is synchronous)."""
 
     def __init__(self, path: Path) -> None:
+        import asyncio
+
+        from eventstore import open_sqlite
+
         if not path.exists():  # open_sqlite would create an empty one
             raise SystemExit(f"no event log at {path}")
         self._loop = asyncio.new_event_loop()
         self._store = self._loop.run_until_complete(open_sqlite(path))
 
     def _run(self, work: Coroutine[Any, Any, T]) -> T:
+        from google.rpc import code_pb2
+
+        from executive.errors import ExecutiveError
+
         try:
             return self._loop.run_until_complete(work)
         except ExecutiveError as exc:  # said as a server would say it
-            errors.print(f"[red]{code_pb2.Code.Name(exc.grpc_code)}[/]: {exc.message}")
+            errors.print(f"[red]{code_pb2.Code.Name(exc.grpc_code)}[/]: {escape(exc.message)}")
             raise SystemExit(2) from exc
 
     def events(
@@ -140,6 +156,8 @@ class FileLog:
         prefix: str = "",
         follow: bool = False,
     ) -> Iterator[StoredEvent]:
+        from executive import audit
+
         last = self._run(audit.check_from_seq(self._store, from_seq))
         keep = audit.StreamFilter(frozenset(streams), prefix)
         while True:
@@ -154,17 +172,46 @@ class FileLog:
                 time.sleep(POLL_S)  # seqs are gap-free: the next read starts where this ended
 
     def list_runs(self, request: pb.ListRunsRequest) -> pb.ListRunsResponse:
+        from executive import runs
+
         return self._run(runs.list_runs(self._store, request))
 
     def run_at(self, name: str, seq: int) -> pb.RunAt:
+        from executive import timetravel
+
         return self._run(timetravel.get_run_at(self._store, name, seq))
 
     def verify(self, request: pb.VerifyLogRequest) -> pb.VerifyLogResponse:
+        from executive import integrity
+
         return self._run(integrity.verify(self._store, request))
 
     def close(self) -> None:
         self._loop.run_until_complete(self._store.close())
         self._loop.close()
+
+
+def list_all_runs(log: Log, request: pb.ListRunsRequest, limit: int = 0) -> list[pb.Run]:
+    """Every page (or the first `limit` runs), counting on stderr as pages come."""
+    found: list[pb.Run] = []
+    with errors.status("listing runs…") as status:
+        while True:
+            page = log.list_runs(request)
+            found += page.runs
+            status.update(f"listing runs… {len(found)}")
+            if not page.next_page_token or (limit and len(found) >= limit):
+                return found[:limit] if limit else found
+            request.page_token = page.next_page_token
+
+
+def run_named(log: Log, given: str) -> str:
+    """The run `given` names, whole or by a unique prefix; deleted runs count too."""
+    from executive_pb.executive.v1 import audit_pb2 as pb
+
+    if is_whole_name(given):
+        return given
+    runs = list_all_runs(log, pb.ListRunsRequest(page_size=500))
+    return pick_name(given, (run.name for run in runs), what="run")
 
 
 # -- output -----------------------------------------------------------------------------------
@@ -190,3 +237,16 @@ def read_with_progress(feed: Iterator[StoredEvent], what: str) -> list[StoredEve
             if len(out) % 500 == 0:
                 status.update(f"reading {what}… {len(out)} events")
     return out
+
+
+def run_in_file(db: Path, given: str) -> str:
+    """`run_named` in the log file `db` (for the commands that read only a file)."""
+    if is_whole_name(given):
+        if not db.exists():
+            raise SystemExit(f"no event log at {db}")
+        return given
+    log = FileLog(db)
+    try:
+        return run_named(log, given)
+    finally:
+        log.close()

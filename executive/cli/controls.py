@@ -8,22 +8,16 @@ from __future__ import annotations
 
 import argparse
 
-from executive_pb.intrinsic.executive import behavior_tree_pb2
-from rich.table import Table
+from rich.markup import escape
 
-from bt.model import TreeIndex
-from executive.cli._common import DEFAULT_LISTEN, console, find_node, node_label, only_operation
-from executive.client import ExecutiveClient, metadata_of
-
-Breakpoint = behavior_tree_pb2.BehaviorTree.Breakpoint
-Settings = behavior_tree_pb2.BehaviorTree.Node.ExecutionSettings
+from executive.cli._common import DEFAULT_LISTEN, console, find_node, node_label, operation_named
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("breakpoints", help="list, add and remove breakpoints of an operation")
     p.add_argument("action", choices=["ls", "add", "rm"])
     p.add_argument("node", nargs="?", help="add/rm: node name or TREE_ID:NODE_ID (rm: or 'all')")
-    p.add_argument("--op", help="operation name (default: the only one)")
+    p.add_argument("--op", help="operation name or a unique prefix (default: the only one)")
     p.add_argument("--after", action="store_true", help="add: suspend after the node finishes")
     p.add_argument("--server", default=DEFAULT_LISTEN)
     p.set_defaults(handler=cmd_breakpoints)
@@ -31,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("nodes", help="list nodes; disable or enable one (skipped when disabled)")
     p.add_argument("action", choices=["ls", "disable", "enable"])
     p.add_argument("node", nargs="?", help="node name or TREE_ID:NODE_ID")
-    p.add_argument("--op", help="operation name (default: the only one)")
+    p.add_argument("--op", help="operation name or a unique prefix (default: the only one)")
     p.add_argument(
         "--result",
         choices=["succeeded", "failed"],
@@ -43,37 +37,55 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_breakpoints(args: argparse.Namespace) -> int:
+    from executive_pb.intrinsic.executive import behavior_tree_pb2
+    from rich.table import Table
+    from rich.text import Text
+
+    from bt.model import TreeIndex
+    from executive.client import ExecutiveClient, metadata_of
+
+    Breakpoint = behavior_tree_pb2.BehaviorTree.Breakpoint
     with ExecutiveClient(args.server) as client:
-        name = args.op or only_operation(client)
+        name = operation_named(client, args.op)
         tree = metadata_of(client.get(name)).behavior_tree
         if args.action == "ls":
             index = TreeIndex(tree)
             table = Table("node", "type")
             for bp in client.breakpoints(name):
                 label = node_label(index.info((bp.tree_id, bp.node_id)))
-                table.add_row(label, Breakpoint.Type.Name(bp.type))
+                table.add_row(Text(label), Breakpoint.Type.Name(bp.type))
             console.print(table)
             return 0
         if not args.node:
             raise SystemExit(f"breakpoints {args.action}: name a node")
         if args.action == "rm" and args.node == "all":
             client.remove_all_breakpoints(name)
-            console.print(f"{name}: every breakpoint removed")
+            console.print(escape(f"{name}: every breakpoint removed"))
             return 0
         info = find_node(tree, args.node)
         if args.action == "add":
             kind = Breakpoint.AFTER if args.after else Breakpoint.BEFORE
             client.add_breakpoint(name, info.key[0], info.key[1], kind)
-            console.print(f"{name}: breakpoint {Breakpoint.Type.Name(kind)} {node_label(info)}")
+            kind_name = Breakpoint.Type.Name(kind)
+            console.print(escape(f"{name}: breakpoint {kind_name} {node_label(info)}"))
         else:
             client.remove_breakpoint(name, info.key[0], info.key[1])
-            console.print(f"{name}: breakpoint at {node_label(info)} removed")
+            console.print(escape(f"{name}: breakpoint at {node_label(info)} removed"))
         return 0
 
 
 def cmd_nodes(args: argparse.Namespace) -> int:
+    from executive_pb.intrinsic.executive import behavior_tree_pb2
+    from rich.table import Table
+    from rich.text import Text
+
+    from bt.model import TreeIndex
+    from executive.client import ExecutiveClient, metadata_of
+
+    Breakpoint = behavior_tree_pb2.BehaviorTree.Breakpoint
+    Settings = behavior_tree_pb2.BehaviorTree.Node.ExecutionSettings
     with ExecutiveClient(args.server) as client:
-        name = args.op or only_operation(client)
+        name = operation_named(client, args.op)
         tree = metadata_of(client.get(name)).behavior_tree
         if args.action == "ls":
             table = Table("node", "kind", "state", "mode", "breakpoint")
@@ -81,7 +93,7 @@ def cmd_nodes(args: argparse.Namespace) -> int:
             for info in TreeIndex(tree).nodes.values():
                 decorators = info.node.decorators
                 table.add_row(
-                    node_label(info),
+                    Text(node_label(info)),
                     info.kind,
                     Node.State.Name(info.node.state) if info.node.HasField("state") else "",
                     Settings.Mode.Name(decorators.execution_settings.mode)
@@ -102,5 +114,5 @@ def cmd_nodes(args: argparse.Namespace) -> int:
                 Settings.SUCCEEDED if args.result == "succeeded" else Settings.FAILED
             )
         client.set_execution_settings(name, info.key[0], info.key[1], settings)
-        console.print(f"{name}: {node_label(info)} {args.action}d")
+        console.print(escape(f"{name}: {node_label(info)} {args.action}d"))
         return 0

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import asyncio
 import json
 import sys
 from pathlib import Path
@@ -35,6 +34,8 @@ async def _export(db: str, stream: str | None, out: object) -> int:
 
 
 def cmd_log_export(args: argparse.Namespace) -> int:
+    import asyncio
+
     if not Path(args.db).exists():
         raise SystemExit(f"no event log at {args.db}")
     if args.output:

@@ -4,39 +4,49 @@ from __future__ import annotations
 
 import argparse
 import collections
+from typing import TYPE_CHECKING
 
+from rich.markup import escape
 from rich.text import Text
 
-from executive.aggregate import stream_name
-from executive.cli import timeline
-from executive.cli._audit import add_source, open_log, read_with_progress, show
+from executive.cli._audit import add_source
 from executive.cli._common import console
+
+if TYPE_CHECKING:
+    from executive.cli import timeline
+
+# The stream of an operation's events (executive.aggregate.stream_name; a test checks they agree).
+OPERATION_STREAM = "operation-{}"
 
 
 def register_log(log_sub: argparse._SubParsersAction) -> None:
     """Adds `show` and `tail` to the `log` command's subcommands."""
     s = log_sub.add_parser("show", help="one run's events as a timeline")
-    s.add_argument("operation", help="operation name (deleted ones too)")
+    s.add_argument("operation", help="operation name or a unique prefix (deleted ones too)")
     add_source(s)
     s.set_defaults(handler=cmd_show)
     t = log_sub.add_parser("tail", help="the latest events (-f: and new ones as they commit)")
     t.add_argument("-f", "--follow", action="store_true", help="keep printing new events")
     t.add_argument("-n", "--lines", type=int, default=20, help="events before following")
-    t.add_argument("--operation", help="only this operation's events")
+    t.add_argument("--operation", help="only this operation's events (name or unique prefix)")
     t.add_argument("--from-seq", type=int, default=0, help="start at this seq (resume a tail)")
     add_source(t)
     t.set_defaults(handler=cmd_tail)
 
 
 def cmd_show(args: argparse.Namespace) -> int:
+    from executive.cli import timeline
+    from executive.cli._audit import open_log, read_with_progress, run_named, show
+
     with open_log(args) as log:
+        name = run_named(log, args.operation)
         records = read_with_progress(
-            log.events(streams=(stream_name(args.operation),)), f"run {args.operation}"
+            log.events(streams=(OPERATION_STREAM.format(name),)), f"run {name}"
         )
     if not records:
-        raise SystemExit(f"the log has no events of operation {args.operation}")
+        raise SystemExit(f"the log has no events of operation {name}")
     rows = timeline.Timeline()
-    show(timeline.table([rows.row(r) for r in records], title=f"operation {args.operation}"))
+    show(timeline.table([rows.row(r) for r in records], title=escape(f"operation {name}")))
     return 0
 
 
@@ -49,9 +59,14 @@ def _line(row: timeline.Row) -> Text:
 
 
 def cmd_tail(args: argparse.Namespace) -> int:
-    streams = (stream_name(args.operation),) if args.operation else ()
+    from executive.cli import timeline
+    from executive.cli._audit import open_log, run_named
+
     rows = timeline.Timeline(show_stream=not args.operation)
     with open_log(args) as log:
+        streams = (
+            (OPERATION_STREAM.format(run_named(log, args.operation)),) if args.operation else ()
+        )
         start = args.from_seq
         if not start:
             # The last N first; every row is still made, so later rows know the node names.

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import asyncio
 from pathlib import Path
 
 from executive.cli._common import DEFAULT_DB, DEFAULT_LISTEN
-from executive.recovery import RecoveryPolicy
-from executive.runtime import ServeConfig, serve
+
+# RecoveryPolicy's values, here so that building the parser imports no executive (a test checks
+# they are the same).
+RECOVERY_POLICIES = ("suspend", "resume", "fail")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,8 +29,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--on-recovery",
-        choices=[policy.value for policy in RecoveryPolicy],
-        default=RecoveryPolicy.SUSPEND.value,
+        choices=RECOVERY_POLICIES,
+        default="suspend",
         help="what happens to a run the executive finds interrupted when it starts (default "
         "%(default)s: a robot never moves after a crash until an operator resumes it)",
     )
@@ -53,6 +54,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
+    import asyncio
+
+    from executive.recovery import RecoveryPolicy
+    from executive.runtime import ServeConfig, serve
+
     config = ServeConfig(
         db=Path(args.db),
         listen=args.listen,

@@ -20,21 +20,13 @@ from rich.text import Text
 from bt.model import TreeIndex
 from eventstore import StoredEvent
 from executive import codec
+from executive.cli.tree_view import STYLE
 
 S = run_metadata_pb2.RunMetadata.State
 NodeState = behavior_tree_pb2.BehaviorTree.Node.State
 Outcome = ev.SkillCallFinished.Outcome
 ExecutionMode = executive_execution_mode_pb2.ExecutionMode
 COLUMNS = ("seq", "time", "actor", "what", "node", "outcome")
-STYLE = {
-    "SUCCEEDED": "green",
-    "FAILED": "red",
-    "CANCELED": "yellow",
-    "SUSPENDED": "magenta",
-    "RUNNING": "cyan",
-    "refused": "red",
-    "accepted": "green",
-}
 
 
 @dataclass

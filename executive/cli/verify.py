@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
-from executive_pb.executive.v1 import audit_pb2 as pb
+from rich.markup import escape
 
-from executive.cli._audit import add_source, open_log
+from executive.cli._audit import add_source
 from executive.cli._common import DEFAULT_DB, console, errors
+
+if TYPE_CHECKING:
+    from executive_pb.executive.v1 import audit_pb2 as pb
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -22,6 +26,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _head(text: str) -> pb.VerifyLogRequest:
+    from executive_pb.executive.v1 import audit_pb2 as pb
+
     seq, _, digest = text.rpartition(":")
     try:
         return pb.VerifyLogRequest(
@@ -32,6 +38,10 @@ def _head(text: str) -> pb.VerifyLogRequest:
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
+    from executive_pb.executive.v1 import audit_pb2 as pb
+
+    from executive.cli._audit import open_log
+
     request = _head(args.expect_head) if args.expect_head else pb.VerifyLogRequest()
     with open_log(args) as log, errors.status("verifying the log…"):
         report = log.verify(request)
@@ -42,6 +52,6 @@ def cmd_verify(args: argparse.Namespace) -> int:
         )
         return 0
     where = f"seq {report.first_bad_seq}" if report.first_bad_seq else "the head"
-    errors.print(f"[red]BAD[/] at {where}: {report.problem}: {report.detail}")
+    errors.print(f"[red]BAD[/] at {where}: {escape(f'{report.problem}: {report.detail}')}")
     errors.print(f"{report.events_checked} events verified before it")
     return 1

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
-import grpc
-from executive_pb.executive.v1 import sim_pb2 as pb
-from executive_pb.executive.v1 import sim_pb2_grpc as pb_grpc
-from rich.table import Table
+from rich.markup import escape
+from rich.text import Text
 
 from executive.cli._common import DEFAULT_LISTEN, console
+
+if TYPE_CHECKING:
+    from executive_pb.executive.v1 import sim_pb2 as pb
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -22,6 +24,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_world(args: argparse.Namespace) -> int:
+    import grpc
+    from executive_pb.executive.v1 import sim_pb2 as pb
+    from executive_pb.executive.v1 import sim_pb2_grpc as pb_grpc
+    from rich.table import Table
+
     with grpc.insecure_channel(args.server) as channel:
         stub = pb_grpc.WorldStub(channel)
         if args.action == "show":
@@ -29,32 +36,38 @@ def cmd_world(args: argparse.Namespace) -> int:
         elif args.action == "scenes":
             table = Table("scene", "objects", "places")
             for scene in stub.ListScenes(pb.ListScenesRequest()).scenes:
-                table.add_row(scene.name, ", ".join(scene.objects), ", ".join(scene.places))
+                table.add_row(
+                    Text(scene.name), Text(", ".join(scene.objects)), Text(", ".join(scene.places))
+                )
             console.print(table)
         else:
             if not args.name:
                 raise SystemExit("world save needs a scene name")
             saved = stub.SaveScene(pb.SaveSceneRequest(name=args.name, overwrite=args.overwrite))
-            console.print(f"saved scene {saved.scene.name!r} to {saved.path}")
+            console.print(escape(f"saved scene {saved.scene.name!r} to {saved.path}"))
     return 0
 
 
 def show(state: pb.WorldState) -> None:
+    from executive_pb.executive.v1 import sim_pb2 as pb
+    from rich.table import Table
+
     mode = pb.WorldMode.Name(state.mode).removeprefix("WORLD_MODE_")
     console.print(
-        f"scene [bold]{state.scene}[/] in {mode}, t = {state.time:.2f} s (tick {state.tick})"
+        f"scene [bold]{escape(state.scene)}[/] in {mode}, "
+        f"t = {state.time:.2f} s (tick {state.tick})"
     )
     g = state.gripper_pose.position
     console.print(
         f"gripper at ({g.x:.3f}, {g.y:.3f}, {g.z:.3f}), opening "
-        f"{state.gripper_opening * 1000:.1f} mm, holding {state.holding or 'nothing'}"
+        f"{state.gripper_opening * 1000:.1f} mm, holding {escape(state.holding or 'nothing')}"
     )
     console.print("arm joints: " + " ".join(f"{q:+.3f}" for q in state.arm_positions))
     table = Table("object", "x", "y", "z", "yaw", "size", "mass", "held")
     for obj in state.objects:
         p = obj.pose.position
         table.add_row(
-            obj.name,
+            Text(obj.name),
             f"{p.x:.3f}",
             f"{p.y:.3f}",
             f"{p.z:.3f}",
@@ -65,4 +78,4 @@ def show(state: pb.WorldState) -> None:
         )
     console.print(table)
     if state.places:
-        console.print("places: " + ", ".join(state.places))
+        console.print(escape("places: " + ", ".join(state.places)))

@@ -134,7 +134,8 @@ def test_bad_input_exits_non_zero_and_says_what_is_wrong(cell: Cell) -> None:
     finished = executive("fork", name, "--at", "0", *server)
     assert finished.returncode == 2 and "SUCCEEDED" in finished.stderr
     missing = executive("log", "show", "nope", "--db", str(cell.db))
-    assert missing.returncode == 1 and "nope" in missing.stderr
+    assert missing.returncode == 2 and "NOT_FOUND" in missing.stderr and "'nope'" in missing.stderr
+    assert name in missing.stderr  # the candidates
     no_file = executive("runs", "--db", str(cell.db.with_name("absent.db")))
     assert no_file.returncode == 1 and "no event log" in no_file.stderr
     assert not cell.db.with_name("absent.db").exists()

@@ -77,8 +77,14 @@ def test_serve_and_drive_it_with_ops(tmp_path: Path) -> None:
         assert run.returncode == 0 and "SUCCEEDED" in run.stdout, run.stdout + run.stderr
         listed = executive("ops", "list", "--server", address, cwd=tmp_path)
         assert "SUCCEEDED" in listed.stdout and "hello" in listed.stdout
-        got = executive("ops", "get", "--server", address, cwd=tmp_path)
-        assert "operation_state: SUCCEEDED" in got.stdout
+        got = executive("ops", "get", "--server", address, cwd=tmp_path).stdout.splitlines()
+        assert got[0].endswith(": SUCCEEDED")  # the state first, then the tree with its states
+        assert any("greet task SUCCEEDED" in line for line in got)
+        assert any("unexpected fail ACCEPTED" in line for line in got)
+        raw = executive("ops", "get", "--format", "textproto", "--server", address, cwd=tmp_path)
+        assert "operation_state: SUCCEEDED" in raw.stdout
+        as_json = executive("ops", "get", "--format", "json", "--server", address, cwd=tmp_path)
+        assert json.loads(as_json.stdout)["operationState"] == "SUCCEEDED"
         reset = executive("ops", "reset", "--server", address, cwd=tmp_path)
         assert "ACCEPTED" in reset.stdout
         bad = executive("ops", "resume", "--server", address, cwd=tmp_path)
