@@ -36,7 +36,8 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from eventstore import NewEvent, open_sqlite
+from eventstore import NewEvent
+from migrations import open_sqlite
 
 AppendFn = Callable[[str, list[NewEvent], int], Awaitable[object]]
 

@@ -48,12 +48,13 @@ from rich.console import Console
 from rich.table import Table
 
 from bench.serve import ServeProcess
-from eventstore import ANY_VERSION, NO_STREAM, NewEvent, open_sqlite, verify
+from eventstore import ANY_VERSION, NO_STREAM, NewEvent, verify
 from executive import codec
 from executive.aggregate import fold, stream_name
 from executive.application import Executive, ExecutiveConfig
 from executive.operation import AT_REST_STREAM, at_rest_summary
 from executive.runtime import ServeConfig, default_skills, start_executive
+from migrations import open_sqlite
 
 S = run_metadata_pb2.RunMetadata.State
 BATCH = 500  # appends in flight at once while writing the log (group commit batches them)

@@ -2,9 +2,10 @@
 
 The package knows nothing of operations or protobuf: an event is a type name and bytes.
 :mod:`eventstore.recorder` defines the interface, :func:`open_sqlite` opens the SQLite
-backend::
+backend, upgrading the schema with the migrations its caller hands in (the package imports
+nothing of the project; ``migrations.open_sqlite`` passes the project's)::
 
-    async with await open_sqlite("executive.db") as store:
+    async with await open_sqlite("executive.db", migrate=upgrade_to_head) as store:
         await store.append("op-1", [NewEvent("op.Created", b"...")], NO_STREAM)
 
 Every event is hash-chained to the previous one of the log and of its stream

@@ -44,7 +44,6 @@ from sqlalchemy.pool import ConnectionPoolEntry
 
 from ._sql import translate_errors
 from .chain import Head
-from .migrate import upgrade_to_head
 from .session import (
     CoreWriteSession,
     Row,
@@ -166,13 +165,18 @@ class _DriverThreadSession:
             raise DBAPIError.instance(self._insert_sql, None, exc, sqlite3.Error) from exc
 
 
-def _migrate(path: Path, busy_timeout_ms: int) -> None:
+Migrate = Callable[[Connection], None]
+"""Upgrades the schema on a synchronous connection, inside the transaction it is given (the
+caller's migrations: ``migrations.upgrade_to_head`` for the executive)."""
+
+
+def _migrate(path: Path, busy_timeout_ms: int, migrate: Migrate) -> None:
     """Upgrade the database file to the head revision (synchronously, in a thread)."""
     engine = create_engine(f"sqlite:///{path}", poolclass=pool.NullPool)
     _install_pragmas(engine, busy_timeout_ms, explicit_begin=True)
     try:
         with translate_errors("schema migration"), engine.begin() as connection:
-            upgrade_to_head(connection)
+            migrate(connection)
     finally:
         engine.dispose()
 
@@ -248,6 +252,7 @@ class SQLiteRecorder(SQLRecorder):
 async def open_sqlite(
     path: str | Path,
     *,
+    migrate: Migrate,
     busy_timeout: float = 5.0,
     read_pool_size: int = 4,
     max_batch_requests: int = 1000,
@@ -257,10 +262,12 @@ async def open_sqlite(
 ) -> SQLiteRecorder:
     """Open (creating if needed) an event store in a SQLite file.
 
-    Upgrades the schema to the head migration, then starts the writer.
+    Upgrades the schema with ``migrate``, then starts the writer.
 
     Args:
         path: The database file. Its directory must exist.
+        migrate: Upgrades the schema to the caller's head, on a synchronous connection in
+            the transaction it is given (``migrations.upgrade_to_head``).
         busy_timeout: Seconds a connection waits for a lock before failing.
         read_pool_size: Connections kept for concurrent reads.
         max_batch_requests: At most this many appends per transaction.
@@ -283,7 +290,7 @@ async def open_sqlite(
     if head_file is not None:
         head_file = await asyncio.to_thread(Path(head_file).resolve)
     busy_timeout_ms = int(busy_timeout * 1000)
-    await asyncio.to_thread(_migrate, path, busy_timeout_ms)
+    await asyncio.to_thread(_migrate, path, busy_timeout_ms, migrate)
     url = f"sqlite+aiosqlite:///{path}"
     write_engine = create_async_engine(url, pool_size=1, max_overflow=0)
     _install_pragmas(write_engine.sync_engine, busy_timeout_ms, explicit_begin=False)

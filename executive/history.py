@@ -7,9 +7,10 @@ from pathlib import Path
 
 from google.protobuf.message import Message
 
-from eventstore import Recorder, open_sqlite
+from eventstore import Recorder
 from executive import codec
 from executive.aggregate import stream_name
+from migrations import open_sqlite
 
 
 async def operation_events(store: Recorder, name: str) -> list[Message]:

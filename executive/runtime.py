@@ -16,11 +16,12 @@ from typing import TYPE_CHECKING, TypeVar
 import grpc
 from grpc_health.v1 import health
 
-from eventstore import EventStoreError, StorageError, open_sqlite, verify
+from eventstore import EventStoreError, StorageError, verify
 from executive.application import Executive, ExecutiveConfig
 from executive.recovery import RecoveryPolicy
 from executive.service.errors import wait_for_unfinished
 from executive.service.server import build_server
+from migrations import open_sqlite
 from skills import SkillRegistry, builtin_skills
 
 if TYPE_CHECKING:

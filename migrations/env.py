@@ -1,6 +1,6 @@
 """Alembic environment of the event store.
 
-The store runs migrations programmatically (``eventstore.migrate``) and hands over an
+The store runs migrations programmatically (``migrations.runner``) and hands over an
 open synchronous connection in ``config.attributes["connection"]``, already inside the
 transaction that should hold the upgrade. Without one (the ``alembic`` command line), a
 connection is made from ``sqlalchemy.url``; an async URL (``sqlite+aiosqlite``,

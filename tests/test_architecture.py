@@ -12,7 +12,7 @@ OURS = {"eventstore", "bt", "skills", "sim", "executive", "executive_pb", "migra
 
 # What each room may import of ours.
 ALLOWED = {
-    "eventstore": {"eventstore", "migrations"},
+    "eventstore": {"eventstore"},
     "migrations": {"migrations", "eventstore"},
     "bt": {"bt", "executive_pb"},
     "skills": {"skills", "executive_pb", "sim", "bt"},

@@ -130,7 +130,7 @@ class FileLog:
     def __init__(self, path: Path) -> None:
         import asyncio
 
-        from eventstore import open_sqlite
+        from migrations import open_sqlite
 
         if not path.exists():  # open_sqlite would create an empty one
             raise SystemExit(f"no event log at {path}")

@@ -23,8 +23,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 async def _export(db: str, stream: str | None, out: object) -> int:
-    from eventstore import open_sqlite
     from executive.codec import to_json_line
+    from migrations import open_sqlite
 
     async with await open_sqlite(db) as store:
         records = await store.read_stream(stream) if stream else await store.read_all()

@@ -31,9 +31,10 @@ from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import run_metadata_pb2
 from google.protobuf.message import Message
 
-from eventstore import NO_STREAM, open_sqlite
+from eventstore import NO_STREAM
 from executive import codec
 from executive.client import ExecutiveClient, metadata_of, state_of
+from migrations import open_sqlite
 from tests.conftest import log, task, tree
 from tests.crash import oracle
 from tests.crash.driver import Driver, Killed, blackboard_of

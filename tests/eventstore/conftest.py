@@ -14,14 +14,15 @@ from pathlib import Path
 import pytest
 from sqlalchemy.ext.asyncio import create_async_engine
 
-from eventstore import SQLiteRecorder, open_sqlite
+from eventstore import SQLiteRecorder
 from eventstore.session import CoreWriteSession
 from eventstore.sqlite import _install_pragmas, _migrate
+from migrations import open_sqlite, upgrade_to_head
 
 
 async def open_sqlite_core(path: Path, *, head_file: Path | None = None) -> SQLiteRecorder:
     """:func:`open_sqlite`, with the writer on plain SQLAlchemy Core."""
-    await asyncio.to_thread(_migrate, path, 5000)
+    await asyncio.to_thread(_migrate, path, 5000, upgrade_to_head)
     url = f"sqlite+aiosqlite:///{path}"
     write_engine = create_async_engine(url, pool_size=1, max_overflow=0)
     read_engine = create_async_engine(

@@ -11,7 +11,8 @@ from es_helpers import raw_rows
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from eventstore import NO_STREAM, NewEvent, SQLiteRecorder, StoredEvent, open_sqlite
+from eventstore import NO_STREAM, NewEvent, SQLiteRecorder, StoredEvent
+from migrations import open_sqlite
 
 
 def ev(n: int, type_: str = "test.Event") -> NewEvent:

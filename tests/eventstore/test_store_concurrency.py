@@ -19,8 +19,8 @@ from eventstore import (
     NewEvent,
     SQLiteRecorder,
     StorageError,
-    open_sqlite,
 )
+from migrations import open_sqlite
 
 
 def ev(n: int) -> NewEvent:

@@ -14,8 +14,8 @@ from eventstore import (
     SQLiteRecorder,
     StorageError,
     StoreClosedError,
-    open_sqlite,
 )
+from migrations import open_sqlite
 
 
 def ev(n: int, type_: str = "test.Event") -> NewEvent:

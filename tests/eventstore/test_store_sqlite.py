@@ -21,10 +21,10 @@ from eventstore import (
     SQLiteRecorder,
     StorageError,
     StoreClosedError,
-    open_sqlite,
 )
-from eventstore.migrate import alembic_config, head_revision
 from eventstore.schema import metadata
+from migrations import open_sqlite
+from migrations.runner import alembic_config, head_revision
 
 
 def ev(n: int) -> NewEvent:

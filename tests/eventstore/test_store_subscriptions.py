@@ -6,7 +6,8 @@ import asyncio
 import contextlib
 from pathlib import Path
 
-from eventstore import ANY_VERSION, NewEvent, SQLiteRecorder, StoredEvent, open_sqlite
+from eventstore import ANY_VERSION, NewEvent, SQLiteRecorder, StoredEvent
+from migrations import open_sqlite
 
 
 def ev(n: int) -> NewEvent:

@@ -27,11 +27,11 @@ from eventstore import (
     SQLiteRecorder,
     StorageError,
     StoredEvent,
-    open_sqlite,
     read_head_file,
     verify,
 )
 from eventstore.chain import link
+from migrations import open_sqlite
 
 # (stream, number of events) of the appends that build the test log: 3 interleaved
 # streams, 14 events, several events per append.

@@ -25,11 +25,12 @@ from google.longrunning import operations_pb2
 from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from bt.model import TreeIndex
-from eventstore import StoredEvent, open_sqlite
+from eventstore import StoredEvent
 from executive import codec
 from executive.aggregate import fold, stream_name
 from executive.client import metadata_of, state_of
 from executive.views import run_metadata
+from migrations import open_sqlite
 from tests.conftest import NOOP, Cell, fail, log, tree, wait
 from tests.crash import oracle
 

@@ -12,9 +12,9 @@ from executive_pb.intrinsic.status import extended_status_pb2
 from google.protobuf import any_pb2, wrappers_pb2
 from grpc_status import rpc_status
 
-from eventstore import open_sqlite
 from executive import codec
 from executive.application import EXECUTIVE_STREAM
+from migrations import open_sqlite
 from tests.conftest import NOOP, Cell, task, tree
 
 BAD_TREES = {

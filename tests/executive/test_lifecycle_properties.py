@@ -46,13 +46,14 @@ from hypothesis.stateful import (
 )
 
 from bt.load import load_tree
-from eventstore import StoredEvent, open_sqlite
+from eventstore import StoredEvent
 from executive import aggregate, codec, lifecycle, views
 from executive.aggregate import OperationState, evolve, fold, stream_name
 from executive.application import EXECUTIVE_STREAM
 from executive.client import metadata_of, state_of
 from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
 from executive.runtime import default_skills
+from migrations import open_sqlite
 from tests.conftest import NOOP, Cell, fail, log, tree, wait
 
 S = run_metadata_pb2.RunMetadata.State

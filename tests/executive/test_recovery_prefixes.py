@@ -19,12 +19,13 @@ from executive_pb.intrinsic.executive import executive_service_pb2 as pb
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from eventstore import NO_STREAM, NewEvent, StoredEvent, open_sqlite
+from eventstore import NO_STREAM, NewEvent, StoredEvent
 from executive import aggregate, codec, lifecycle
 from executive.aggregate import stream_name
 from executive.application import SYSTEM, Executive
 from executive.recovery import INTERRUPTED
 from executive.runtime import default_skills
+from migrations import open_sqlite
 from tests.conftest import Cell, log, tree, wait
 from tests.trees import S, blackboard, data, loop, par, retry, root, seq
 

@@ -7,11 +7,11 @@ import asyncio
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import run_metadata_pb2
 
-from eventstore import open_sqlite
 from executive import codec
 from executive.aggregate import stream_name
 from executive.client import metadata_of, state_of
 from executive.history import read_operation_events
+from migrations import open_sqlite
 from tests.conftest import Cell, tree, wait
 
 S = run_metadata_pb2.RunMetadata.State

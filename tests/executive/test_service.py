@@ -15,11 +15,11 @@ from google.longrunning import operations_pb2
 from google.protobuf import duration_pb2, field_mask_pb2
 from grpc_status import rpc_status
 
-from eventstore import open_sqlite
 from executive import codec
 from executive.aggregate import fold, stream_name
 from executive.client import metadata_of, state_of
 from executive.views import run_metadata
+from migrations import open_sqlite
 from tests.conftest import NOOP, Cell, fail, tree, wait
 
 S = run_metadata_pb2.RunMetadata.State

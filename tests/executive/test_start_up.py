@@ -17,11 +17,11 @@ from executive_pb.intrinsic.executive import behavior_tree_pb2
 from google.longrunning import operations_pb2
 from google.protobuf.message import Message
 
-from eventstore import open_sqlite
 from executive import aggregate, codec
 from executive.aggregate import fold, fold_lifecycle, stream_name
 from executive.client import metadata_of, state_of
 from executive.operation import AT_REST_STREAM, Operation
+from migrations import open_sqlite
 from tests.conftest import Cell, fail, log, task, tree, wait
 from tests.trees import S, blackboard, error_status, node, result, root, seq, state
 

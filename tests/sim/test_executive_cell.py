@@ -221,9 +221,9 @@ def test_a_fork_after_the_pick_resumes_to_the_same_world(sim_cell: Cell) -> None
 
     from executive_pb.executive.v1 import audit_pb2, audit_pb2_grpc
 
-    from eventstore import open_sqlite
     from executive import codec
     from executive.aggregate import stream_name
+    from migrations import open_sqlite
 
     op = sim_cell.client.create(pick_and_place())
     sim_cell.client.start(op.name, scene_id="pick_and_place", simulation_mode=REALITY)

@@ -1,28 +1,33 @@
-"""Programmatic Alembic migrations of the event store's schema.
+"""Runs the event store's Alembic migrations, programmatically.
 
-The Alembic configuration is built in code, with ``script_location`` found from the
-installed top-level ``migrations`` package, so that nothing depends on the working
-directory or on an ``alembic.ini``. Backend modules open a synchronous connection (in
-a transaction that serialises concurrent upgraders) and call :func:`upgrade_to_head`.
+The Alembic configuration is built in code, with ``script_location`` this package's folder, so
+that nothing depends on the working directory or on an ``alembic.ini``. The store's backends
+take :func:`upgrade_to_head` from their caller (``eventstore`` imports nothing of ours) and call
+it on a synchronous connection, in a transaction that serialises concurrent upgraders.
+
+A file already at :data:`HEAD` is recognised with one query: Alembic (about 0.2 s to import) is
+loaded only when a file needs upgrading.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from alembic import command
-from alembic.config import Config
-from alembic.runtime.migration import MigrationContext
-from alembic.script import ScriptDirectory
-from sqlalchemy import Connection
+from sqlalchemy import Connection, inspect, text
 
-import migrations
+from eventstore import SchemaTooNewError
 
-from .recorder import SchemaTooNewError
+if TYPE_CHECKING:
+    from alembic.config import Config
 
-__all__ = ["alembic_config", "current_revisions", "head_revision", "upgrade_to_head"]
+__all__ = ["HEAD", "MIGRATIONS_DIR", "alembic_config", "current_revisions", "head_revision"]
+__all__ += ["upgrade_to_head"]
 
-MIGRATIONS_DIR = Path(migrations.__file__).resolve().parent
+MIGRATIONS_DIR = Path(__file__).resolve().parent
+
+HEAD = "0002"
+"""The newest revision in ``versions/`` (a test checks it is Alembic's head)."""
 
 
 def alembic_config(url: str | None = None) -> Config:
@@ -35,6 +40,8 @@ def alembic_config(url: str | None = None) -> Config:
     Returns:
         A configuration whose ``script_location`` is the ``migrations`` package.
     """
+    from alembic.config import Config
+
     config = Config()
     config.set_main_option("script_location", str(MIGRATIONS_DIR))
     config.set_main_option("path_separator", "os")
@@ -44,7 +51,9 @@ def alembic_config(url: str | None = None) -> Config:
 
 
 def head_revision() -> str:
-    """Return the head revision of this code's migrations."""
+    """Return the head revision of this code's migrations, as Alembic computes it."""
+    from alembic.script import ScriptDirectory
+
     head = ScriptDirectory.from_config(alembic_config()).get_current_head()
     if head is None:  # Only possible if the versions folder were empty.
         raise RuntimeError(f"no migrations found in {MIGRATIONS_DIR}")
@@ -53,7 +62,10 @@ def head_revision() -> str:
 
 def current_revisions(connection: Connection) -> tuple[str, ...]:
     """Return the revisions the database is stamped with (empty if never migrated)."""
-    return MigrationContext.configure(connection).get_current_heads()
+    if not inspect(connection).has_table("alembic_version"):
+        return ()
+    rows = connection.execute(text("SELECT version_num FROM alembic_version"))
+    return tuple(row[0] for row in rows)
 
 
 def upgrade_to_head(connection: Connection) -> None:
@@ -69,11 +81,17 @@ def upgrade_to_head(connection: Connection) -> None:
         SchemaTooNewError: The database is stamped with a revision this code does not
             know, i.e. it was migrated by a newer version.
     """
+    current = current_revisions(connection)
+    if current == (HEAD,):
+        return
+    from alembic import command
+    from alembic.script import ScriptDirectory
+
     config = alembic_config()
     scripts = ScriptDirectory.from_config(config)
     # Exact ids: Alembic's own lookup would also accept a unique prefix of a known id.
     known = {script.revision for script in scripts.walk_revisions()}
-    for revision in current_revisions(connection):
+    for revision in current:
         if revision not in known:
             raise SchemaTooNewError(revision)
     config.attributes["connection"] = connection
