@@ -1,1 +1,14 @@
+"""Behavior trees: the index over a tree, its loader, CEL, the event-sourced engine, rendering."""
 
+__all__ = [
+    "cel",
+    "engine",
+    "fast_forward",
+    "load",
+    "model",
+    "paths",
+    "render",
+    "state",
+    "status",
+    "values",
+]

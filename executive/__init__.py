@@ -1,1 +1,28 @@
+"""The executive: composes the log, the trees, the skills and the cell into a gRPC service."""
 
+__all__ = [
+    "aggregate",
+    "any_types",
+    "application",
+    "audit",
+    "blackboard",
+    "cli",
+    "client",
+    "codec",
+    "controls",
+    "errors",
+    "history",
+    "integrity",
+    "lifecycle",
+    "operation",
+    "recording",
+    "recovery",
+    "rerun",
+    "runs",
+    "runtime",
+    "service",
+    "snapshots",
+    "timetravel",
+    "views",
+    "world",
+]

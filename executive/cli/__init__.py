@@ -31,6 +31,8 @@ from executive.cli import (
 )
 from executive.cli._common import errors
 
+__all__ = ["COMMANDS", "build_parser", "main"]
+
 COMMANDS: list[ModuleType] = [
     serve,
     run,

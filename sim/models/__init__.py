@@ -2,4 +2,6 @@
 
 from pathlib import Path
 
+__all__ = ["MODELS_DIR"]
+
 MODELS_DIR = Path(__file__).resolve().parent

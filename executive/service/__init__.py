@@ -1,0 +1,12 @@
+"""The gRPC side of the executive: one servicer per service, and the server that hosts them."""
+
+__all__ = [
+    "actor",
+    "audit_servicer",
+    "blackboard_servicer",
+    "catalog_servicer",
+    "errors",
+    "executive_servicer",
+    "server",
+    "world_servicer",
+]
