@@ -85,13 +85,15 @@ async def test_subscription_ends_when_the_store_closes(db_path: Path) -> None:
     store = await open_sqlite(db_path)
     await store.append("s", [ev(1)], ANY_VERSION)
     seen: list[int] = []
+    caught_up = asyncio.Event()
 
     async def consume() -> None:
         async for event in store.subscribe():
             seen.append(event.seq)
+            caught_up.set()
 
     task = asyncio.create_task(consume())
-    await asyncio.sleep(0.05)
+    await asyncio.wait_for(caught_up.wait(), 5)  # subscribed, and waiting for live events
     await store.close()
     await asyncio.wait_for(task, 5)  # Ends by itself, without being cancelled.
     assert seen == [1]

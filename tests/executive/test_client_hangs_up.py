@@ -61,8 +61,8 @@ def test_a_wait_whose_client_hangs_up_ends_with_it(cell: Cell) -> None:
         name=op.name, timeout=duration_pb2.Duration(seconds=600)
     )
     waiting = cell.client.stub.WaitOperation.future(request)
-    time.sleep(0.5)
-    assert not waiting.done()  # an operation that never starts: the wait goes on
+    with pytest.raises(grpc.FutureTimeoutError):  # it would answer at once if the wait ended
+        waiting.result(timeout=0.5)  # an operation that never starts: the wait goes on
     waiting.cancel()
     # A query has nothing to finish: nothing of it stays running on the server once the
     # cancellation has reached it (well within the 1.5 s watched here).

@@ -51,7 +51,7 @@ from executive import aggregate, codec, lifecycle, views
 from executive.aggregate import OperationState, evolve, fold, stream_name
 from executive.application import EXECUTIVE_STREAM
 from executive.client import metadata_of, state_of
-from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
+from executive.errors import PreconditionError, WrongStateError
 from executive.runtime import default_skills
 from migrations import open_sqlite
 from tests.conftest import NOOP, Cell, fail, log, tree, wait
@@ -793,9 +793,6 @@ def test_decider_follows_the_lifecycle_table(steps: list[tuple[str, object]]) ->
         except PreconditionError:  # ResumeOperation(STEP) outside step-wise mode
             assert command == "ResumeOperation" and arg == ResumeMode.STEP
             assert state_before in lifecycle.ALLOWED[command]
-        except InvalidRequestError:  # StartOperation(STEP_WISE) is not supported yet
-            assert command == "StartOperation" and arg == "step_wise"
-            assert state_before in lifecycle.ALLOWED[command]
         except AssertionError as exc:
             assert command == "transition" and "illegal transition" in str(exc), exc
             assert not lifecycle.is_legal(state_before, arg), (S.Name(state_before), arg)
@@ -808,6 +805,9 @@ def test_decider_follows_the_lifecycle_table(steps: list[tuple[str, object]]) ->
                 evolve(s, e)
             log_.extend(events)
             s.version = len(log_)
+            if command == "StartOperation":  # step-wise is supported: the mode is kept
+                step_wise = ExecutionMode.EXECUTION_MODE_STEP_WISE
+                assert (s.execution_mode == step_wise) == (arg == "step_wise")
             if command == "DeleteOperation":
                 assert s.deleted and not s.exists and s.state == state_before
             else:

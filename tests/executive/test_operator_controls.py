@@ -458,6 +458,15 @@ STUBBORN = task(
 )
 
 
+def _only_the_stubborn_call_left(events: list[Message], stuck: int) -> bool:
+    """The call of node `stuck` was asked to cancel, and every other call has finished."""
+    node_of = {e.call_id: e.node_id for e in events if isinstance(e, ev.SkillCallStarted)}
+    finished = {e.call_id for e in events if isinstance(e, ev.SkillCallFinished)}
+    asked = {e.call_id for e in events if isinstance(e, ev.SkillCallCancelRequested)}
+    open_calls = set(node_of) - finished
+    return [node_of[c] for c in open_calls] == [stuck] and open_calls <= asked
+
+
 def test_force_abandon_fails_the_run_listing_the_abandoned_call(cell: Cell) -> None:
     name = start(cell, root(par(STUBBORN, wait(0.05, name="quick"), name="p")))
     cell.client.wait_for(name, lambda o: state(metadata_of(o), "stuck") == "RUNNING")
@@ -466,7 +475,13 @@ def test_force_abandon_fails_the_run_listing_the_abandoned_call(cell: Cell) -> N
     assert info.value.code() == grpc.StatusCode.FAILED_PRECONDITION
     assert "RUNNING" in info.value.details()
     cell.client.cancel(name)
-    time.sleep(0.3)  # the stubborn skill ignores the cancel: the operation stays CANCELING
+    # Once the log holds the stubborn call's cancel request and every other call has ended,
+    # only that call keeps the run going: it ignores the cancel, so the run stays CANCELING.
+    stuck = node(metadata_of(cell.client.get(name)), "stuck").id
+    deadline = time.monotonic() + TIMEOUT
+    while not _only_the_stubborn_call_left(stream_events(cell, name), stuck):
+        assert time.monotonic() < deadline, "the cancel request never reached the log"
+        time.sleep(0.02)
     assert state_of(cell.client.get(name)) == S.CANCELING
     cell.client.stub.ForceAbandonOperation(pb.ForceAbandonOperationRequest(name=name))
     op = cell.client.wait_for(name, lambda o: o.done, timeout=TIMEOUT)

@@ -1,10 +1,11 @@
 """For every prefix of a recorded log (ending at a commit), recovery gives a legal state and a
 resumable operation.
 
-A real run is recorded once (through the real server). Each example writes a prefix of its
-stream into a fresh SQLite log, as if the executive had died right after that commit, starts an
-executive on it, and checks that the operation is at rest in a legal state and, driven on
-(started, resumed), ends SUCCEEDED with the same blackboard as the uninterrupted run.
+A real run is recorded once (through the real server). For each of its commits in turn, the
+test writes the prefix ending there into a fresh SQLite log, as if the executive had died right
+after that commit, starts an executive on it, and checks that the operation is at rest in a
+legal state and, driven on (started, resumed), ends SUCCEEDED with the same blackboard as the
+uninterrupted run.
 """
 
 from __future__ import annotations
@@ -16,8 +17,6 @@ from pathlib import Path
 import pytest
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import executive_service_pb2 as pb
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
 from eventstore import NO_STREAM, NewEvent, StoredEvent
 from executive import aggregate, codec, lifecycle
@@ -119,29 +118,34 @@ async def _recover_and_finish(
             await app.close()
 
 
-@settings(
-    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
-)
-@given(cut=st.integers(min_value=0, max_value=10_000))
-def test_every_prefix_recovers_to_a_legal_resumable_state(recorded, cut: int) -> None:  # type: ignore[no-untyped-def]
-    name, events, final = recorded.name, recorded.events, recorded.blackboard
-    # A crash falls between commits (SQLite commits atomically; tests/crash shows a torn tail
-    # is rolled back), so the prefixes end at commit boundaries: the events of one commit share
-    # their recorded_at. The run's length varies with timing, so the strategy draws a number
-    # that does not depend on it (hypothesis replays stored examples) and maps it onto them.
-    ends = [
+def commit_boundaries(events: list[StoredEvent]) -> list[int]:
+    """The lengths of the prefixes that end at a commit.
+
+    A crash falls between commits (SQLite commits atomically; tests/crash shows a torn tail is
+    rolled back), so a prefix ends where a commit did: the events of one commit share their
+    recorded_at."""
+    return [
         i + 1
         for i in range(len(events))
         if i + 1 == len(events) or events[i + 1].recorded_at != events[i].recorded_at
     ]
-    k = ends[cut % len(ends)]
-    with tempfile.TemporaryDirectory() as tmp:
-        outcome = asyncio.run(_recover_and_finish(Path(tmp) / "p.db", name, events[:k]))
-    if outcome is None:
-        return
-    end, values = outcome
-    assert end == S.SUCCEEDED
+
+
+def test_every_prefix_recovers_to_a_legal_resumable_state(recorded: Recorded) -> None:
     from tests.trees import py
 
-    got = {key: py(v) for key, v in values.items()}
-    assert got == final, (k, sorted(got.items()), sorted(final.items()))
+    name, events, final = recorded.name, recorded.events, recorded.blackboard
+    ends = commit_boundaries(events)
+    assert len(ends) >= 10  # the run commits often enough to be interrupted in many places
+    recovered = 0
+    for k in ends:  # every one of them, from inside CreateOperation to the last commit
+        with tempfile.TemporaryDirectory() as tmp:
+            outcome = asyncio.run(_recover_and_finish(Path(tmp) / "p.db", name, events[:k]))
+        if outcome is None:
+            continue
+        end, values = outcome
+        assert end == S.SUCCEEDED, k
+        got = {key: py(v) for key, v in values.items()}
+        assert got == final, (k, sorted(got.items()), sorted(final.items()))
+        recovered += 1
+    assert recovered >= len(ends) - 1  # only a prefix inside CreateOperation has no operation
