@@ -22,6 +22,7 @@ __all__ = [
     "runtime",
     "service",
     "snapshots",
+    "store_health",
     "timetravel",
     "views",
     "world",

@@ -175,6 +175,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "executive.history",
             "executive.recovery",
             "executive.snapshots",
+            "executive.store_health",
             "executive.views",
             "executive.world",
             "executive.recording",

@@ -20,12 +20,12 @@ from executive_pb.intrinsic.executive.executive_execution_mode_pb2 import Simula
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from eventstore import open_sqlite
 from executive import aggregate, codec, lifecycle
 from executive.aggregate import stream_name
 from executive.application import SYSTEM, Executive
 from executive.errors import LogError
 from executive.runtime import default_skills
+from migrations import open_sqlite
 from tests.conftest import fail, log, task, tree, wait
 from tests.crash import oracle
 from tests.executive.faults import FLAVOURS, FaultyLog

@@ -27,12 +27,13 @@ from executive_pb.intrinsic.executive import executive_service_pb2_grpc as pb_gr
 from google.longrunning import operations_pb2
 from grpc_health.v1 import health_pb2, health_pb2_grpc
 
-from eventstore import open_sqlite, verify
+from eventstore import verify
 from executive import codec, lifecycle
 from executive.aggregate import stream_name
 from executive.application import Executive
 from executive.runtime import default_skills
 from executive.service.server import build_server
+from migrations import open_sqlite
 from tests.conftest import Cell, task, tree
 from tests.crash import oracle
 from tests.executive.faults import FaultyLog
