@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import asyncio
 import json
 import sys
 from pathlib import Path
@@ -24,8 +23,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 async def _export(db: str, stream: str | None, out: object) -> int:
-    from eventstore import open_sqlite
     from executive.codec import to_json_line
+    from migrations import open_sqlite
 
     async with await open_sqlite(db) as store:
         records = await store.read_stream(stream) if stream else await store.read_all()
@@ -35,6 +34,8 @@ async def _export(db: str, stream: str | None, out: object) -> int:
 
 
 def cmd_log_export(args: argparse.Namespace) -> int:
+    import asyncio
+
     if not Path(args.db).exists():
         raise SystemExit(f"no event log at {args.db}")
     if args.output:

@@ -19,9 +19,9 @@ from google.protobuf import any_pb2, wrappers_pb2
 from grpc_health.v1 import health_pb2, health_pb2_grpc
 from grpc_status import rpc_status
 
-from eventstore import open_sqlite
 from executive import codec
 from executive.application import EXECUTIVE_STREAM
+from migrations import open_sqlite
 from tests.conftest import NOOP, Cell, task, tree
 
 BAD_TREES = {
