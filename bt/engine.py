@@ -745,7 +745,9 @@ class Engine:
         ckey = (info.key[0], info.key[1], path)
         root = self.index.root(info.condition_trees[path])
         if ckey not in self.state.conditions:
-            if cancel or not self._opts.allow_start:
+            if cancel:
+                return Pending.CANCELED  # never started: nothing to wait for
+            if not self._opts.allow_start:
                 return Pending.PENDING
             self.emit(
                 ev.ConditionEvaluated(

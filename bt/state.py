@@ -38,6 +38,37 @@ ACTIVE_NODE_STATES = frozenset(
     }
 )
 
+# Every (from, to) a NodeStateChanged of the engine may carry (wire contract §5.17, as the
+# engine reads it). A reset (NodeChildrenReset, ResetOperation) puts a node back to ACCEPTED
+# without a transition; recovery fast-forwarding (bt/fast_forward.py) is not covered here.
+NODE_TRANSITIONS: frozenset[tuple[int, int]] = frozenset(
+    {
+        (NodeState.ACCEPTED, NodeState.SELECTED),
+        (NodeState.SELECTED, NodeState.EVALUATING_CONDITION),
+        (NodeState.SELECTED, NodeState.RUNNING),
+        # A disabled node finishes with its disabled result without running.
+        (NodeState.SELECTED, NodeState.SUCCEEDED),
+        (NodeState.SELECTED, NodeState.FAILED),
+        (NodeState.EVALUATING_CONDITION, NodeState.RUNNING),
+        # Unsatisfied (FAILED_CONDITION) or a condition that could not be evaluated.
+        (NodeState.EVALUATING_CONDITION, NodeState.FAILED),
+        # A condition tree canceled while it was being evaluated.
+        (NodeState.EVALUATING_CONDITION, NodeState.CANCELED),
+        (NodeState.RUNNING, NodeState.SUCCEEDED),
+        (NodeState.RUNNING, NodeState.FAILED),
+        (NodeState.RUNNING, NodeState.CANCELING),
+        # A skill that reports itself canceled, without a cancel request.
+        (NodeState.RUNNING, NodeState.CANCELED),
+        (NodeState.RUNNING, NodeState.SUSPENDED),
+        (NodeState.SUSPENDED, NodeState.RUNNING),
+        (NodeState.CANCELING, NodeState.CANCELED),
+        # The node finished before the cancellation reached it (a skill that returned anyway,
+        # a composite whose last child finished).
+        (NodeState.CANCELING, NodeState.SUCCEEDED),
+        (NodeState.CANCELING, NodeState.FAILED),
+    }
+)
+
 
 @dataclass(slots=True)
 class NodeRuntime:

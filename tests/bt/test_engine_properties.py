@@ -1,0 +1,115 @@
+"""Properties of the engine over random trees of every node type, decorator and condition.
+
+For every tree (tests/bt/random_trees.py), run by the harness with or without a cancellation
+and in normal or step-wise mode: folding the emitted events into a fresh TreeState gives the
+engine's state; the same tree gives the same events; and every
+node transition is one of `bt.state.NODE_TRANSITIONS`, from the state the node was in.
+
+`ENGINE_EXAMPLES` (default 1000) sets the number of trees per property;
+`ENGINE_EXAMPLES=5000 pytest tests/bt/test_engine_properties.py` runs more.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+
+from executive_pb.executive.v1 import events_pb2 as ev
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from bt.model import BehaviorTree, TreeIndex
+from bt.state import NODE_TRANSITIONS, NodeState, TreeState, apply
+from tests.bt.harness import Phase, Run, drive
+from tests.bt.random_trees import trees
+
+EXAMPLES = int(os.environ.get("ENGINE_EXAMPLES", "1000"))
+State = NodeState.State
+
+
+def _runs() -> st.SearchStrategy[tuple[BehaviorTree, int | None, bool]]:
+    return st.tuples(trees(), st.one_of(st.none(), st.integers(0, 6)), st.booleans())
+
+
+def fold(run: Run) -> TreeState:
+    state = TreeState.initial(TreeIndex(run.tree))
+    index = TreeIndex(run.tree)
+    for event in run.events:
+        apply(state, index, event)
+    return state
+
+
+def comparable(state: TreeState) -> TreeState:
+    """The state without empty blackboard scopes (reading a scope creates it)."""
+    return dataclasses.replace(state, blackboard={k: v for k, v in state.blackboard.items() if v})
+
+
+def check_transitions(run: Run) -> None:
+    """Each NodeStateChanged leaves the state the node is in, along a legal edge."""
+    index = TreeIndex(run.tree)
+    state = TreeState.initial(index)
+    for i, event in enumerate(run.events):
+        if isinstance(event, ev.NodeStateChanged):
+            key = (event.tree_id, event.node_id)
+            now = state.nodes[key].state
+            edge = (event.from_state, event.to_state)
+            where = f"event {i}, node {index.info(key).node.name} {key}"
+            assert event.from_state == now, (
+                f"{where}: from {State.Name(event.from_state)}, but it is {State.Name(now)}"
+            )
+            assert edge in NODE_TRANSITIONS, (
+                f"{where}: {State.Name(edge[0])} -> {State.Name(edge[1])} is not a legal edge"
+            )
+        apply(state, index, event)
+
+
+@settings(
+    max_examples=EXAMPLES,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+@given(_runs())
+def test_random_trees_fold_repeat_and_move_legally(
+    case: tuple[BehaviorTree, int | None, bool],
+) -> None:
+    tree, cancel_at, step_wise = case
+    run = drive(tree, cancel_at=cancel_at, step_wise=step_wise)
+    # The fold of the events is the engine's state.
+    assert comparable(fold(run)) == comparable(run.state)
+    # The same inputs give the same events.
+    again = drive(tree, cancel_at=cancel_at, step_wise=step_wise)
+    assert again.events == run.events
+    check_transitions(run)
+    # The run ended as its root did; a node never reached is still ACCEPTED.
+    root = run.state.nodes[run.root].state
+    if run.outcome is Phase.CANCELED:
+        assert root in (NodeState.CANCELED, NodeState.ACCEPTED)
+    else:
+        assert root == NodeState.State.Value(run.outcome.value)
+    assert not run.state.calls_in_flight()
+
+
+def test_cancel_before_a_tree_condition_started_ends_canceled() -> None:
+    # Found by the property above: a node held at a BEFORE breakpoint whose decorator condition
+    # is a tree, canceled before the condition tree started, left the run CANCELING forever.
+    tree = """root {
+      name: "guarded" sequence { children { name: "body" task { call_behavior {
+        skill_id: "executive.noop" } } } }
+      decorators {
+        breakpoint: BEFORE
+        condition { behavior_tree { root { name: "check" task { call_behavior {
+          skill_id: "executive.noop" } } } } }
+      }
+    }"""
+    run = drive(tree, cancel_at=1)
+    assert run.outcome is Phase.CANCELED
+    assert node_transitions_by_name(run) == {
+        "guarded": ["SELECTED", "EVALUATING_CONDITION", "CANCELED"]
+    }
+
+
+def node_transitions_by_name(run: Run) -> dict[str, list[str]]:
+    return {
+        run.index.info(key).node.name: [State.Name(s) for s in states]
+        for key, states in run.transitions().items()
+    }
