@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 from bt.model import BehaviorTree, TreeIndex
 from bt.state import NODE_TRANSITIONS, NodeState, TreeState, apply
-from tests.bt.harness import Phase, Run, drive
+from tests.bt.harness import Answer, Phase, Run, drive
 from tests.bt.random_trees import trees
 
 EXAMPLES = int(os.environ.get("ENGINE_EXAMPLES", "1000"))
@@ -113,3 +113,51 @@ def node_transitions_by_name(run: Run) -> dict[str, list[str]]:
         run.index.info(key).node.name: [State.Name(s) for s in states]
         for key, states in run.transitions().items()
     }
+
+
+def test_every_edge_of_the_transition_table_is_taken() -> None:
+    """The table is no wider than the engine: each edge is taken by one of these runs."""
+    noop = 'task { call_behavior { skill_id: "executive.noop" } }'
+    wait = (
+        'task { call_behavior { skill_id: "executive.wait" parameters {'
+        " [type.googleapis.com/google.protobuf.Duration] { seconds: 1 } } } }"
+    )
+    fail = "fail {}"
+    disabled = "decorators { execution_settings { mode: DISABLED disabled_result_state: %s } }"
+    runs = [
+        drive(
+            f"root {{ sequence {{ children {{ {noop} {disabled % 'SUCCEEDED'} }}"
+            f" children {{ {noop} {disabled % 'FAILED'} }} }} }}"
+        ),
+        drive(
+            f"root {{ sequence {{ children {{ {noop} decorators {{ condition {{"
+            f' blackboard {{ cel_expression: "true" }} }} }} }}'
+            f" children {{ {noop} decorators {{ condition {{"
+            f' blackboard {{ cel_expression: "false" }} }} }} }} }} }}'
+        ),
+        drive("root { debug { suspend {} } }"),
+        drive(f"root {{ parallel {{ children {{ {wait} }} children {{ {fail} }} }} }}"),
+        drive(
+            f'root {{ parallel {{ children {{ name: "late" {noop} }}'
+            f' children {{ name: "late_fail" {noop} }} children {{ {fail} }} }} }}',
+            script={
+                "late": Answer(after=2, stubborn=True),
+                "late_fail": Answer(Answer.fail("x").outcome, after=2, stubborn=True),
+            },
+        ),
+        drive(f'root {{ name: "gave_up" {noop} }}', script={"gave_up": Answer.cancel()}),
+        drive(
+            "root { sequence {} decorators { breakpoint: BEFORE condition {"
+            f" behavior_tree {{ root {{ {noop} }} }} }} }} }}",
+            cancel_at=1,
+        ),
+    ]
+    taken = {
+        (e.from_state, e.to_state)
+        for run in runs
+        for e in run.events
+        if isinstance(e, ev.NodeStateChanged)
+    }
+    missing = [f"{State.Name(a)} -> {State.Name(b)}" for a, b in NODE_TRANSITIONS - taken]
+    assert not missing, missing
+    assert taken <= NODE_TRANSITIONS
