@@ -1,4 +1,4 @@
-"""The behavior-tree engine alone, per node ticked, next to py_trees on the same tree shapes.
+"""The behavior-tree engine alone, per node activation, next to py_trees on the same shapes.
 
     python -m bench.engine [--repeats 15]
 
@@ -6,11 +6,15 @@ Each shape (a deep sequence, a wide parallel, a loop, a retry, a fallback) is bu
 BehaviorTree for `bt` and as a py_trees tree, and each is run to its end. A leaf takes two
 ticks in both: `bt` starts a skill call and finishes the node once its SkillCallFinished (folded
 by this driver, with no skill behind it) is in; the py_trees leaf answers RUNNING, then its
-outcome. Flaky leaves fail their first calls in both (the retry and fallback shapes). The figure
-is wall time per node activation (a node selected and run to its end; both counts are printed
-and must agree), the median of `--repeats` runs, taken in turns. The fold figure is the time to
-fold the run's events into a fresh TreeState (a rebuild from the log) per event, next to the
-time the engine took to emit them (ticks, with their own folding) per event.
+outcome. Flaky leaves fail their first calls in both (the retry and fallback shapes).
+
+The figure is CPU time (the machine is shared) per node activation (a node selected and run to
+its end; both counts are printed and must agree), the median of `--repeats` runs taken in
+turns. The fold figure is the time to fold the run's events into a fresh TreeState (a rebuild
+from the log) per event, next to the time the engine took to emit them (ticks, with their own
+folding) per event, and the floor under both: copying each event alone (an activation of a
+leaf is five protobuf events: SELECTED, RUNNING, SkillCallStarted, SkillCallFinished,
+SUCCEEDED).
 """
 
 from __future__ import annotations
@@ -65,7 +69,7 @@ def deep_sequence(depth: int) -> Shape:
 SHAPES: dict[str, Shape] = {
     "deep sequence (40 levels)": deep_sequence(40),
     "wide parallel (300 leaves)": Composite("parallel", tuple(Leaf() for _ in range(300))),
-    "loop (40 × sequence of 5)": Composite(
+    "loop (40 x sequence of 5)": Composite(
         "loop", (Composite("sequence", tuple(Leaf() for _ in range(5))),), times=40
     ),
     "retry (30 tries of sequence of 3)": Composite(
@@ -129,7 +133,7 @@ def run_bt(index: TreeIndex, failures: dict[str, int]) -> BtRun:
     opts = TickOptions(now=timestamp_pb2.Timestamp(seconds=1))
     events: list[Message] = []
     answers: list[Message] = []
-    started = time.perf_counter()
+    started = time.process_time()
     while state.nodes[root].state not in TERMINAL_NODE_STATES:
         for answer in answers:
             apply(state, index, answer)
@@ -144,22 +148,28 @@ def run_bt(index: TreeIndex, failures: dict[str, int]) -> BtRun:
                 left[name] -= failing
                 outcome = Outcome.OUTCOME_FAILED if failing else Outcome.OUTCOME_SUCCEEDED
                 answers.append(ev.SkillCallFinished(call_id=event.call_id, outcome=outcome))
-    seconds = time.perf_counter() - started
+    seconds = time.process_time() - started
     assert state.nodes[root].state == NodeState.SUCCEEDED
     activations = sum(
-        1
-        for e in events
-        if type(e) is ev.NodeStateChanged and e.to_state == NodeState.SELECTED
+        1 for e in events if type(e) is ev.NodeStateChanged and e.to_state == NodeState.SELECTED
     )
     return BtRun(seconds, activations, events)
 
 
+def copy_seconds(events: list[Message]) -> float:
+    """The floor under emitting: making a copy of each event, nothing else."""
+    started = time.process_time()
+    for event in events:
+        type(event)().CopyFrom(event)
+    return time.process_time() - started
+
+
 def fold_seconds(index: TreeIndex, events: list[Message]) -> float:
     state = TreeState.initial(index)
-    started = time.perf_counter()
+    started = time.process_time()
     for event in events:
         apply(state, index, event)
-    return time.perf_counter() - started
+    return time.process_time() - started
 
 
 # --- py_trees ----------------------------------------------------------------------------------
@@ -191,7 +201,9 @@ class StepLeaf(py_trees.behaviour.Behaviour):
         return Status.SUCCESS
 
 
-def _counted(cls: type[py_trees.behaviour.Behaviour]) -> Callable[..., py_trees.behaviour.Behaviour]:
+def _counted(
+    cls: type[py_trees.behaviour.Behaviour],
+) -> Callable[..., py_trees.behaviour.Behaviour]:
     class Counted(cls):  # type: ignore[misc, valid-type]
         def initialise(self) -> None:
             _Count.activations += 1
@@ -218,7 +230,9 @@ def py_tree(shape: Shape, counter: list[int]) -> py_trees.behaviour.Behaviour:
     if shape.kind == "fallback":
         return Selector(name, memory=True, children=children)
     if shape.kind == "parallel":
-        return Parallel(name, policy=py_trees.common.ParallelPolicy.SuccessOnAll(), children=children)
+        return Parallel(
+            name, policy=py_trees.common.ParallelPolicy.SuccessOnAll(), children=children
+        )
     if shape.kind == "loop":
         return Repeat(name, child=children[0], num_success=shape.times)
     return Retry(name, child=children[0], num_failures=shape.times)
@@ -228,12 +242,12 @@ def run_py_trees(shape: Shape) -> tuple[float, int]:
     root = py_tree(shape, [0])
     root.setup_with_descendants()
     _Count.activations = 0
-    started = time.perf_counter()
+    started = time.process_time()
     while True:
         root.tick_once()
         if root.status in (Status.SUCCESS, Status.FAILURE):
             break
-    seconds = time.perf_counter() - started
+    seconds = time.process_time() - started
     assert root.status == Status.SUCCESS
     return seconds, _Count.activations
 
@@ -249,6 +263,7 @@ class Figures:
     py_nodes: int
     emit_us: float  # per event, ticking
     fold_us: float  # per event, folding alone
+    copy_us: float  # per event, copying the events alone (the protobuf floor)
     events: int
 
 
@@ -257,6 +272,7 @@ def measure(shape: Shape, repeats: int) -> Figures:
     theirs: list[float] = []
     emits: list[float] = []
     folds: list[float] = []
+    copies: list[float] = []
     index, failures = bt_tree(shape)
     run = run_bt(TreeIndex(index.tree), failures)  # warm up both
     py_nodes = run_py_trees(shape)[1]
@@ -265,6 +281,7 @@ def measure(shape: Shape, repeats: int) -> Figures:
         ours.append(run.seconds / run.activations)
         emits.append(run.seconds / len(run.events))
         folds.append(fold_seconds(index, run.events) / len(run.events))
+        copies.append(copy_seconds(run.events) / len(run.events))
         seconds, py_nodes = run_py_trees(shape)
         theirs.append(seconds / py_nodes)
     med = statistics.median
@@ -275,6 +292,7 @@ def measure(shape: Shape, repeats: int) -> Figures:
         py_nodes=py_nodes,
         emit_us=med(emits) * 1e6,
         fold_us=med(folds) * 1e6,
+        copy_us=med(copies) * 1e6,
         events=len(run.events),
     )
 
@@ -294,6 +312,7 @@ def main() -> None:
         "emit µs/event",
         "fold µs/event",
         "fold / emit",
+        "copy µs/event",
     ):
         table.add_column(column, justify="left" if column == "shape" else "right")
     ratios = []
@@ -307,18 +326,20 @@ def main() -> None:
             f"{f.bt_nodes} / {f.py_nodes}",
             f"{f.bt_us:.2f}",
             f"{f.py_us:.2f}",
-            f"{f.py_us / f.bt_us:.2f}×",
+            f"{f.py_us / f.bt_us:.2f}x",
             str(f.events),
             f"{f.emit_us:.2f}",
             f"{f.fold_us:.2f}",
             f"{f.fold_us / f.emit_us:.2f}",
+            f"{f.copy_us:.2f}",
         )
-    console = Console()
+    console = Console(width=160)
     console.print(table)
     console.print(
-        f"py_trees / bt per node: {min(ratios):.2f}×–{max(ratios):.2f}× (goal ≥ 5×: "
+        f"py_trees / bt per node: {min(ratios):.2f}x to {max(ratios):.2f}x (goal >= 5x: "
         f"{'met' if min(ratios) >= 5 else 'not met'}); fold / emit per event: "
-        f"{max(fold_ratios):.2f} at most (goal ≤ 1: {'met' if max(fold_ratios) <= 1 else 'not met'})"
+        f"{max(fold_ratios):.2f} at most (goal <= 1: "
+        f"{'met' if max(fold_ratios) <= 1 else 'not met'})"
     )
 
 

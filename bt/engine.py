@@ -71,6 +71,18 @@ class TickOptions:
     step_wise: bool = False
 
 
+# The states `Engine._drive` can move a node on from.
+_MOVABLE = frozenset(
+    {
+        NodeState.ACCEPTED,
+        NodeState.SELECTED,
+        NodeState.EVALUATING_CONDITION,
+        NodeState.RUNNING,
+        NodeState.CANCELING,
+    }
+)
+
+
 class _Halt(Exception):
     """Stop the tick here: the operation suspends before anything else reacts."""
 
@@ -119,6 +131,8 @@ class Engine:
     def _drive(self, key: NodeKey, cancel: bool) -> int:
         """Move one node on as far as possible; return its state afterwards."""
         rt = self.state.nodes[key]
+        if rt.state not in _MOVABLE:
+            return rt.state  # finished, or suspended: nothing to do (the common case)
         if rt.state == NodeState.ACCEPTED:
             if cancel or not self._opts.allow_start:
                 return rt.state
@@ -188,8 +202,8 @@ class Engine:
             self._finish(info.key, NodeState.SUCCEEDED)
 
     def _update(self, key: NodeKey, cancel: bool) -> None:
-        info = self.index.info(key)
-        getattr(self, f"_update_{info.kind}")(info, cancel)
+        info = self.index.nodes[key]
+        _UPDATERS[info.kind](self, info, cancel)
 
     def _set_state(self, key: NodeKey, to_state: int) -> None:
         rt = self.state.nodes[key]
@@ -292,7 +306,10 @@ class Engine:
     # -- composites --------------------------------------------------------------------------
 
     def _update_sequence(self, info: NodeInfo, cancel: bool) -> None:
+        nodes = self.state.nodes
         for child in info.children:
+            if nodes[child].state == NodeState.SUCCEEDED:
+                continue  # done in an earlier tick (`_drive` would change nothing)
             s = self._drive(child, cancel)
             if s == NodeState.SUCCEEDED:
                 continue
@@ -302,12 +319,13 @@ class Engine:
         self._finish(info.key, NodeState.SUCCEEDED)
 
     def _update_parallel(self, info: NodeInfo, cancel: bool) -> None:
-        def failed() -> bool:
-            return any(self.state.nodes[c].state == NodeState.FAILED for c in info.children)
-
+        nodes = self.state.nodes
+        # Once a child has failed (in an earlier tick or this one) the rest are cancelled.
+        failed = any(nodes[c].state == NodeState.FAILED for c in info.children)
         for child in info.children:
-            self._drive(child, cancel or failed())
-        if failed():
+            if self._drive(child, cancel or failed) == NodeState.FAILED:
+                failed = True
+        if failed:
             for child in info.children:
                 self._drive(child, True)
             if not self._has_active_child(info.key):
@@ -333,10 +351,12 @@ class Engine:
             (c for c in info.children if self.state.nodes[c].state != NodeState.ACCEPTED), None
         )
         if chosen is None:
-            if cancel or not self._opts.allow_start:
-                return
             for i, child in enumerate(info.children):
                 path, owner = self._selector_guard(info, i)
+                if not (path and self._may_evaluate(owner, path, cancel)) and (
+                    cancel or not self._opts.allow_start
+                ):
+                    return
                 result = self._evaluate(owner, path, cancel) if path else True
                 if result is Pending.PENDING or result is Pending.CANCELED:
                     return
@@ -370,11 +390,15 @@ class Engine:
 
     def _update_fallback(self, info: NodeInfo, cancel: bool) -> None:
         statuses: list[ExtendedStatus] = []
+        guarded = bool(info.conditions)
         for i, child in enumerate(info.children):
             crt = self.state.nodes[child]
-            path = f"tries[{i}].condition"
+            if crt.state == NodeState.FAILED:
+                statuses.append(crt.status or ExtendedStatus())  # tried in an earlier tick
+                continue
+            path = f"tries[{i}].condition" if guarded else ""
             if crt.state == NodeState.ACCEPTED and path in info.conditions:
-                if cancel or not self._opts.allow_start:
+                if not self._may_evaluate(info, path, cancel):
                     return
                 result = self._evaluate(info, path, cancel)
                 if result is Pending.PENDING or result is Pending.CANCELED:
@@ -465,7 +489,7 @@ class Engine:
         while True:
             count = rt.counter or 0
             if self.state.nodes[body].state == NodeState.ACCEPTED:
-                if cancel or not self._opts.allow_start:
+                if not self._may_evaluate(info, "while", cancel):
                     return
                 go_on = self._loop_may_continue(info, count, cancel)
                 if go_on is not True:
@@ -698,6 +722,20 @@ class Engine:
 
     # -- conditions --------------------------------------------------------------------------
 
+    def _may_evaluate(self, info: NodeInfo, path: str, cancel: bool) -> bool:
+        """Whether a composite may go on to evaluate its condition at `path` now: always when
+        it may start nodes; under cancellation (or while suspending) only a condition already
+        begun (a condition tree, or a part of one, still running must be brought to its end)."""
+        if not cancel and self._opts.allow_start:
+            return True
+        conditions = self.state.conditions
+        prefix = path + "."
+        return any(
+            (info.key[0], info.key[1], p) in conditions
+            for p in info.all_conditions
+            if p == path or p.startswith(prefix)
+        )
+
     def _evaluate(self, info: NodeInfo, path: str, cancel: bool) -> ConditionResult:
         """Evaluate (or continue evaluating) the condition at `path` of a node."""
         ckey = (info.key[0], info.key[1], path)
@@ -823,6 +861,14 @@ class Engine:
         node = info.node
         label = f"{node.name!r} " if node.name else ""
         return f"{label}({info.key[0]}:{info.key[1]})"
+
+
+# Each node kind's update, by `NodeInfo.kind` (a dict lookup per node driven, not a getattr).
+_UPDATERS = {
+    name.removeprefix("_update_"): method
+    for name, method in vars(Engine).items()
+    if name.startswith("_update_")
+}
 
 
 def _pointing_at(info: NodeInfo, status: ExtendedStatus) -> ExtendedStatus:

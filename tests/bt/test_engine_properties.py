@@ -161,3 +161,48 @@ def test_every_edge_of_the_transition_table_is_taken() -> None:
     missing = [f"{State.Name(a)} -> {State.Name(b)}" for a, b in NODE_TRANSITIONS - taken]
     assert not missing, missing
     assert taken <= NODE_TRANSITIONS
+
+
+def test_cancel_reaches_a_fallback_try_after_one_whose_condition_failed() -> None:
+    # Found by the property above: the fallback stopped at the skipped (guarded, ACCEPTED)
+    # first try under cancellation, so the running second try was never canceled and the run
+    # stayed CANCELING forever.
+    tree = """root { name: "fb" fallback {
+      tries { condition { blackboard { cel_expression: "false" } }
+              node { name: "skipped" task { call_behavior { skill_id: "executive.noop" } } } }
+      tries { node { name: "running" task { call_behavior { skill_id: "executive.wait"
+              parameters { [type.googleapis.com/google.protobuf.Duration] { seconds: 5 } } } } } }
+    } }"""
+    run = drive(tree, cancel_at=2)
+    assert run.outcome is Phase.CANCELED
+    assert node_transitions_by_name(run) == {
+        "fb": ["SELECTED", "RUNNING", "CANCELING", "CANCELED"],
+        "running": ["SELECTED", "RUNNING", "CANCELING", "CANCELED"],
+    }
+    assert any(isinstance(e, ev.SkillCallCancelRequested) for e in run.events)
+
+
+WAIT = (
+    'task { call_behavior { skill_id: "executive.wait" parameters {'
+    " [type.googleapis.com/google.protobuf.Duration] { seconds: 5 } } } }"
+)
+
+
+def test_cancel_ends_a_running_condition_tree_of_every_composite() -> None:
+    # Found by the property above: under cancellation a fallback, selector or while loop did
+    # not go on with a condition tree it had begun, so the tree ran on and the run stayed
+    # CANCELING forever.
+    check = f'behavior_tree {{ root {{ name: "check" {WAIT} }} }}'
+    guard = f"condition {{ {check} }}"
+    body = '{ name: "body" task { call_behavior { skill_id: "executive.noop" } } }'
+    for composite in (
+        f"fallback {{ tries {{ {guard} node {body} }} }}",
+        f"selector {{ branches {{ {guard} node {body} }} }}",
+        f"loop {{ max_times: 2 while {{ {check} }} do {body} }}",
+    ):
+        run = drive(f'root {{ name: "top" {composite} }}', cancel_at=2)
+        assert run.outcome is Phase.CANCELED, composite
+        assert node_transitions_by_name(run) == {
+            "top": ["SELECTED", "RUNNING", "CANCELING", "CANCELED"],
+            "check": ["SELECTED", "RUNNING", "CANCELING", "CANCELED"],
+        }, composite
