@@ -253,3 +253,10 @@ def loop(body: str, *, max_times: int = 0, counter: str = "i", extra: str = "") 
 def fallback(*tries: tuple[str | None, str], name: str = "fb") -> str:
     text = " ".join(f"tries {{ {f'condition {{ {c} }}' if c else ''} node {n} }}" for c, n in tries)
     return f'{{ name: "{name}" fallback {{ {text} }} }}'
+
+
+def selector(*branches: tuple[str | None, str], name: str = "pick") -> str:
+    text = " ".join(
+        f"branches {{ {f'condition {{ {c} }}' if c else ''} node {n} }}" for c, n in branches
+    )
+    return f'{{ name: "{name}" selector {{ {text} }} }}'

@@ -38,6 +38,7 @@ from tests.trees import (
     retry,
     root,
     run,
+    selector,
     seq,
     states,
     store,
@@ -145,20 +146,13 @@ def test_empty_parallel_succeeds(cell: Cell) -> None:
 # --- selector -----------------------------------------------------------------------------------
 
 
-def _selector(*branches: tuple[str | None, str], name: str = "pick") -> str:
-    text = " ".join(
-        f"branches {{ {f'condition {{ {c} }}' if c else ''} node {n} }}" for c, n in branches
-    )
-    return f'{{ name: "{name}" selector {{ {text} }} }}'
-
-
 def test_selector_runs_the_first_branch_whose_condition_holds(cell: Cell) -> None:
     op, md = run(
         cell,
         root(
             seq(
                 data("x", "2", name="set"),
-                _selector(
+                selector(
                     (cel("x == 1"), log("one", name="one", into="took")),
                     (cel("x == 2"), log("two", name="two", into="took")),
                     (cel("x > 0"), log("positive", name="positive", into="took")),
@@ -186,7 +180,7 @@ def test_selector_runs_the_first_branch_whose_condition_holds(cell: Cell) -> Non
 
 
 def test_selector_branch_without_condition_is_taken(cell: Cell) -> None:
-    op, md = run(cell, root(_selector((cel("false"), noop("no")), (None, noop("yes")))))
+    op, md = run(cell, root(selector((cel("false"), noop("no")), (None, noop("yes")))))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"pick": "SUCCEEDED", "no": "ACCEPTED", "yes": "SUCCEEDED"}
 
@@ -194,7 +188,7 @@ def test_selector_branch_without_condition_is_taken(cell: Cell) -> None:
 def test_selector_result_is_the_chosen_branch_result(cell: Cell) -> None:
     op, md = run(
         cell,
-        root(_selector((cel("true"), fail("chosen failed", name="chosen")), (None, noop("other")))),
+        root(selector((cel("true"), fail("chosen failed", name="chosen")), (None, noop("other")))),
     )
     assert op_state(op) == "FAILED"
     assert states(md) == {"pick": "FAILED", "chosen": "FAILED", "other": "ACCEPTED"}
@@ -202,7 +196,7 @@ def test_selector_result_is_the_chosen_branch_result(cell: Cell) -> None:
 
 
 def test_selector_fails_when_no_condition_holds(cell: Cell) -> None:
-    op, md = run(cell, root(_selector((cel("false"), noop("a")), (cel("1 > 2"), noop("b")))))
+    op, md = run(cell, root(selector((cel("false"), noop("a")), (cel("1 > 2"), noop("b")))))
     assert op_state(op) == "FAILED"
     assert states(md) == {"pick": "FAILED", "a": "ACCEPTED", "b": "ACCEPTED"}
     assert reason(md, "pick") == "FAILED_EXECUTION"
