@@ -23,6 +23,7 @@ from executive_pb.intrinsic.status import extended_status_pb2
 from google.protobuf import any_pb2, duration_pb2, text_format, timestamp_pb2, wrappers_pb2
 from google.protobuf.message import Message
 
+from bt.cel import compile_expression
 from bt.engine import Engine, TickOptions, resume_events, suspend_events
 from bt.load import load_tree
 from bt.model import BehaviorTree, NodeKey, TreeIndex
@@ -301,8 +302,42 @@ class _Driver:
             self.phase = Phase.RUNNING
 
 
-def py_blackboard(run: Run) -> dict[str, AnyType]:
+# --- reading a run as tests/trees.py reads an operation --------------------------------------
+
+
+def run(tree: BehaviorTree | str, **options: AnyType) -> tuple[Run, RunMetadata]:
+    """`drive` the tree; (the run, the RunMetadata a client would see)."""
+    done = drive(tree, **options)
+    return done, done.md
+
+
+def op_state(run: Run) -> str:
+    """The operation state the run ended in ("SUCCEEDED", "FAILED", "CANCELED")."""
+    return run.outcome.value
+
+
+def error_status(run: Run) -> ExtendedStatus:
+    """The ExtendedStatus the operation fails with: the root's."""
+    return run.error
+
+
+def blackboard(run: Run) -> dict[str, AnyType]:
     """The process blackboard as plain Python values (tests/trees.py `py`)."""
     from tests.trees import py
 
     return {key: py(value) for key, value in run.blackboard().items()}
+
+
+def blackboard_value(run: Run, key: str) -> any_pb2.Any:
+    return run.blackboard()[key]
+
+
+def result(run: Run) -> AnyType:
+    """The tree's return_value_expression over the final blackboard (what the operation
+    returns when it succeeds), as a Python value."""
+    from tests.trees import py
+
+    assert run.outcome is Phase.SUCCEEDED, run.outcome
+    expression = run.tree.return_value_expression
+    assert expression, "the tree has no return_value_expression"
+    return py(compile_expression(expression).evaluate_any(run.state.scope()))

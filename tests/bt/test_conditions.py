@@ -1,29 +1,31 @@
-"""Every condition kind, satisfied, unsatisfied and in error, run through the real server.
+"""Every condition kind, satisfied, unsatisfied and in error, driven by the engine harness.
 
 Most tests evaluate the condition as the `if` of a branch node "br" whose `then` and `else`
-write which way they went to the blackboard key "took"; the helpers come from test_nodes.py.
+write which way they went to the blackboard key "took" (helpers: tests/trees.py).
 """
 
 from __future__ import annotations
 
 import pytest
 
+from tests.bt.harness import (
+    blackboard,
+    error_status,
+    op_state,
+    run,
+)
 from tests.conftest import Cell, fail, log, wait
 from tests.trees import (
     ExtendedStatus,
-    blackboard,
     branch,
     cel,
     condition,
     data,
     decorate,
-    error_status,
     fallback,
     node,
-    op_state,
     reason,
     root,
-    run,
     seq,
     states,
     task_state,
@@ -31,14 +33,17 @@ from tests.trees import (
 
 ERR = "nope > 0"  # an expression that fails to evaluate: `nope` is not on the blackboard
 
+
 SETUP = (data("x", "5", name="set_x"), data("name", "'five'", name="set_name"))
+
+
 SETUP_STATES = {"set_x": "SUCCEEDED", "set_name": "SUCCEEDED"}
 
 
-def judge(cell: Cell, cond: str, *setup: str):  # type: ignore[no-untyped-def]
+def judge(cond: str, *setup: str):  # type: ignore[no-untyped-def]
     """Run `setup` then a branch on `cond`; (operation, metadata, the branch's `if`)."""
     br = branch(cond, log("then", name="then", into="took"), log("else", name="else", into="took"))
-    op, md = run(cell, root(seq(*setup, br, name="main")))
+    op, md = run(root(seq(*setup, br, name="main")))
     return op, md, getattr(node(md, "br").branch, "if")
 
 
@@ -68,9 +73,6 @@ def assert_condition_error(op, md, if_cond, *, mentions: str) -> None:  # type: 
     assert status.related_to.behavior_tree_node.node_id == node(md, "br").id
 
 
-# --- blackboard (CEL) ---------------------------------------------------------------------------
-
-
 @pytest.mark.parametrize(
     ("expression", "expected"),
     [
@@ -82,38 +84,36 @@ def assert_condition_error(op, md, if_cond, *, mentions: str) -> None:  # type: 
         ("false", False),
     ],
 )
-def test_blackboard_condition(cell: Cell, expression: str, expected: bool) -> None:
-    op, md, if_cond = judge(cell, cel(expression), *SETUP)
+def test_blackboard_condition(expression: str, expected: bool) -> None:
+    op, md, if_cond = judge(cel(expression), *SETUP)
     assert op_state(op) == "SUCCEEDED"
     way = "then" if expected else "else"
     assert states(md) == took(SETUP_STATES, way)
     assert condition(if_cond) == ("FINISHED", expected)
-    assert blackboard(cell, op)["took"] == way
+    assert blackboard(op)["took"] == way
 
 
-def test_blackboard_condition_with_a_non_bool_result_is_an_error(cell: Cell) -> None:
-    op, md, if_cond = judge(cell, cel("x + 1"), *SETUP)
+def test_blackboard_condition_with_a_non_bool_result_is_an_error() -> None:
+    op, md, if_cond = judge(cel("x + 1"), *SETUP)
     assert_condition_error(op, md, if_cond, mentions="bool")
-    assert "took" not in blackboard(cell, op)
+    assert "took" not in blackboard(op)
 
 
-def test_blackboard_condition_evaluation_error(cell: Cell) -> None:
-    op, md, if_cond = judge(cell, cel(ERR), *SETUP)
+def test_blackboard_condition_evaluation_error() -> None:
+    op, md, if_cond = judge(cel(ERR), *SETUP)
     assert_condition_error(op, md, if_cond, mentions="nope")
 
 
-def test_decorator_condition_error_fails_the_node_without_running_it(cell: Cell) -> None:
+def test_decorator_condition_error_fails_the_node_without_running_it() -> None:
     guarded = decorate(log("ran", name="guarded", into="ran"), f"condition {{ {cel(ERR)} }}")
-    op, md = run(cell, root(seq(guarded, log("after", name="after", into="after"), name="main")))
+    op, md = run(root(seq(guarded, log("after", name="after", into="after"), name="main")))
     assert op_state(op) == "FAILED"
     assert states(md) == {"main": "FAILED", "guarded": "FAILED", "after": "ACCEPTED"}
     assert condition(node(md, "guarded").decorators.condition) == ("ERROR", None)
     assert task_state(md, "guarded") == "ACCEPTED"
     assert "nope" in error_status(op).title
-    assert blackboard(cell, op) == {}
+    assert blackboard(op) == {}
 
-
-# --- all_of / any_of ----------------------------------------------------------------------------
 
 F, A, E = "FINISHED", "ACCEPTED", "ERROR"
 
@@ -152,7 +152,7 @@ def test_compound_condition(
     part_states: list[tuple[str, bool | None]],
 ) -> None:
     inner = " ".join(f"conditions {{ {cel(p)} }}" for p in parts)
-    op, md, if_cond = judge(cell, f"{kind} {{ {inner} }}", *SETUP)
+    op, md, if_cond = judge(f"{kind} {{ {inner} }}", *SETUP)
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == took(SETUP_STATES, "then" if expected else "else")
     assert condition(if_cond) == ("FINISHED", expected)
@@ -162,20 +162,15 @@ def test_compound_condition(
 @pytest.mark.parametrize(
     ("kind", "parts"), [("all_of", ["true", ERR, "true"]), ("any_of", ["false", ERR, "true"])]
 )
-def test_compound_condition_with_a_failing_part_is_an_error(
-    cell: Cell, kind: str, parts: list[str]
-) -> None:
+def test_compound_condition_with_a_failing_part_is_an_error(kind: str, parts: list[str]) -> None:
     inner = " ".join(f"conditions {{ {cel(p)} }}" for p in parts)
-    op, md, if_cond = judge(cell, f"{kind} {{ {inner} }}", *SETUP)
+    op, md, if_cond = judge(f"{kind} {{ {inner} }}", *SETUP)
     assert_condition_error(op, md, if_cond, mentions="condition")
     assert [condition(c) for c in getattr(if_cond, kind).conditions] == [
         (F, parts[0] == "true"),
         (E, None),
         (A, None),
     ]
-
-
-# --- not ----------------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize(
@@ -187,26 +182,23 @@ def test_compound_condition_with_a_failing_part_is_an_error(
         (f"not {{ {cel('x == 5')} }}", True),
     ],
 )
-def test_not_condition(cell: Cell, inner: str, expected: bool) -> None:
-    op, md, if_cond = judge(cell, f"not {{ {inner} }}", *SETUP)
+def test_not_condition(inner: str, expected: bool) -> None:
+    op, md, if_cond = judge(f"not {{ {inner} }}", *SETUP)
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == took(SETUP_STATES, "then" if expected else "else")
     assert condition(if_cond) == ("FINISHED", expected)
     assert condition(getattr(if_cond, "not")) == ("FINISHED", not expected)
 
 
-def test_not_of_an_error_is_an_error(cell: Cell) -> None:
-    op, md, if_cond = judge(cell, f"not {{ {cel(ERR)} }}", *SETUP)
+def test_not_of_an_error_is_an_error() -> None:
+    op, md, if_cond = judge(f"not {{ {cel(ERR)} }}", *SETUP)
     assert_condition_error(op, md, if_cond, mentions="condition")
     assert condition(getattr(if_cond, "not")) == ("ERROR", None)
 
 
-# --- behavior_tree ------------------------------------------------------------------------------
-
-
-def test_behavior_tree_condition_that_succeeds_is_satisfied(cell: Cell) -> None:
+def test_behavior_tree_condition_that_succeeds_is_satisfied() -> None:
     check = seq(wait(0.05, name="check_wait"), log("checked", name="check_log"), name="check")
-    op, md, if_cond = judge(cell, f"behavior_tree {{ root {check} }}")
+    op, md, if_cond = judge(f"behavior_tree {{ root {check} }}")
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == took(
         {"check": "SUCCEEDED", "check_wait": "SUCCEEDED", "check_log": "SUCCEEDED"}, "then"
@@ -217,14 +209,14 @@ def test_behavior_tree_condition_that_succeeds_is_satisfied(cell: Cell) -> None:
     assert cond_tree.State.Name(cond_tree.state) == "SUCCEEDED"
 
 
-def test_behavior_tree_condition_that_fails_is_unsatisfied(cell: Cell) -> None:
+def test_behavior_tree_condition_that_fails_is_unsatisfied() -> None:
     check = seq(
         wait(0.05, name="check_wait"),
         fail("not ready", name="check_fail"),
         log("never", name="check_never"),
         name="check",
     )
-    op, md, if_cond = judge(cell, f'behavior_tree {{ tree_id: "probe" root {check} }}')
+    op, md, if_cond = judge(f'behavior_tree {{ tree_id: "probe" root {check} }}')
     assert op_state(op) == "SUCCEEDED"  # an unsatisfied condition does not fail the operation
     assert states(md) == took(
         {
@@ -237,10 +229,8 @@ def test_behavior_tree_condition_that_fails_is_unsatisfied(cell: Cell) -> None:
     )
     assert condition(if_cond) == ("FINISHED", False)
     assert if_cond.behavior_tree.tree_id == "probe"
-    assert blackboard(cell, op)["took"] == "else"
+    assert blackboard(op)["took"] == "else"
 
-
-# --- status_match -------------------------------------------------------------------------------
 
 STATUS = (
     '{ name: "store" data { create_or_update { blackboard_key: "s" proto { '
@@ -261,14 +251,14 @@ STATUS = (
     ],
     ids=["exact", "any-code", "any-component", "other-code", "other-component", "missing-key"],
 )
-def test_status_match_condition(cell: Cell, match: str, expected: bool) -> None:
-    op, md, if_cond = judge(cell, f"status_match {{ {match} }}", STATUS)
+def test_status_match_condition(match: str, expected: bool) -> None:
+    op, md, if_cond = judge(f"status_match {{ {match} }}", STATUS)
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == took({"store": "SUCCEEDED"}, "then" if expected else "else")
     assert condition(if_cond) == ("FINISHED", expected)
 
 
-def test_status_match_on_a_status_written_by_on_failure(cell: Cell) -> None:
+def test_status_match_on_a_status_written_by_on_failure() -> None:
     pick = decorate(
         fail("gripper jammed", name="pick"),
         (
@@ -281,7 +271,7 @@ def test_status_match_on_a_status_written_by_on_failure(cell: Cell) -> None:
         log("recovered", name="then", into="took"),
         fail("other", name="else"),
     )
-    op, md = run(cell, root(fallback((None, pick), (None, recover))))
+    op, md = run(root(fallback((None, pick), (None, recover))))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {
         "fb": "SUCCEEDED",
@@ -292,6 +282,6 @@ def test_status_match_on_a_status_written_by_on_failure(cell: Cell) -> None:
     }
     assert reason(md, "pick") == "FAILED_EXECUTION"
     assert condition(getattr(node(md, "br").branch, "if")) == ("FINISHED", True)
-    values = blackboard(cell, op)
+    values = blackboard(op)
     assert isinstance(values["why"], ExtendedStatus)
     assert values["took"] == "recovered"

@@ -1,43 +1,42 @@
-"""Every node type and decorator, success and failure path, run through the real server.
+"""Every node type and decorator, success and failure path, driven by the engine harness.
 
-Each test uploads a tree in text format, starts it, polls GetOperation until the operation has
-stopped and then checks the final RunMetadata (the tree with each node's state), the operation's
-error or response and the blackboard. Conditions are in test_conditions.py.
+Each test runs a tree in text format with tests/bt/harness.py (the engine alone, the built-in
+skills answered by script, no gRPC, no SQL) and checks the RunMetadata a client would see (the
+tree with each node's state), the error or result and the blackboard. The end-to-end checks
+through the real server are in test_nodes_end_to_end.py; conditions are in test_conditions.py.
 """
 
 from __future__ import annotations
 
-import grpc
 import pytest
 from google.protobuf import wrappers_pb2
-from google.rpc import code_pb2
 
-from executive.client import metadata_of
+from tests.bt.harness import (
+    blackboard,
+    blackboard_value,
+    error_status,
+    op_state,
+    result,
+    run,
+)
 from tests.conftest import Cell, fail, log, task, wait
 from tests.trees import (
     BehaviorTree,
     ExtendedStatus,
-    blackboard,
-    blackboard_value,
     branch,
     cel,
     condition,
     data,
     decorate,
-    error_status,
     fallback,
     loop,
     node,
     noop,
-    op_state,
     par,
     py,
     reason,
-    result,
-    resume_until_done,
     retry,
     root,
-    run,
     selector,
     seq,
     states,
@@ -46,12 +45,9 @@ from tests.trees import (
     task_state,
 )
 
-# --- sequence -----------------------------------------------------------------------------------
 
-
-def test_sequence_runs_all_children_in_order(cell: Cell) -> None:
+def test_sequence_runs_all_children_in_order() -> None:
     op, md = run(
-        cell,
         root(
             seq(
                 log("first", name="a", into="a"),
@@ -63,12 +59,11 @@ def test_sequence_runs_all_children_in_order(cell: Cell) -> None:
     )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"main": "SUCCEEDED", "a": "SUCCEEDED", "b": "SUCCEEDED", "c": "SUCCEEDED"}
-    assert blackboard(cell, op) == {"a": "first", "b": "first then second"}
+    assert blackboard(op) == {"a": "first", "b": "first then second"}
 
 
-def test_sequence_stops_at_the_first_failure(cell: Cell) -> None:
+def test_sequence_stops_at_the_first_failure() -> None:
     op, md = run(
-        cell,
         root(
             seq(
                 noop("a"),
@@ -88,22 +83,18 @@ def test_sequence_stops_at_the_first_failure(cell: Cell) -> None:
         "d": "ACCEPTED",
     }
     assert reason(md, "main") == reason(md, "b") == "FAILED_EXECUTION"
-    assert op.error.message == "b broke"
-    assert "d" not in blackboard(cell, op)
+    assert op.error.title == "b broke"
+    assert "d" not in blackboard(op)
 
 
-def test_empty_sequence_succeeds(cell: Cell) -> None:
-    op, md = run(cell, root('{ name: "empty" sequence {} }'))
+def test_empty_sequence_succeeds() -> None:
+    op, md = run(root('{ name: "empty" sequence {} }'))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"empty": "SUCCEEDED"}
 
 
-# --- parallel -----------------------------------------------------------------------------------
-
-
-def test_parallel_succeeds_when_every_child_succeeds(cell: Cell) -> None:
+def test_parallel_succeeds_when_every_child_succeeds() -> None:
     op, md = run(
-        cell,
         root(
             par(
                 wait(0.1, name="slow"),
@@ -123,32 +114,28 @@ def test_parallel_succeeds_when_every_child_succeeds(cell: Cell) -> None:
         "branch": "SUCCEEDED",
         "inner": "SUCCEEDED",
     }
-    assert blackboard(cell, op) == {"x": "x"}
+    assert blackboard(op) == {"x": "x"}
 
 
-def test_parallel_failure_cancels_running_siblings_then_fails(cell: Cell) -> None:
+def test_parallel_failure_cancels_running_siblings_then_fails() -> None:
     # `long` would succeed after 1 s if it were not canceled; `boom` fails at once.
-    op, md = run(cell, root(par(wait(1.0, name="long"), fail("boom", name="boom"), name="both")))
+    op, md = run(root(par(wait(1.0, name="long"), fail("boom", name="boom"), name="both")))
     assert op_state(op) == "FAILED"
     assert states(md) == {"both": "FAILED", "long": "CANCELED", "boom": "FAILED"}
     assert task_state(md, "long") == "CANCELED"
     assert reason(md, "both") == "FAILED_EXECUTION"
-    assert op.error.message == "boom"
+    assert op.error.title == "boom"
     assert error_status(op).title == "boom"
 
 
-def test_empty_parallel_succeeds(cell: Cell) -> None:
-    op, md = run(cell, root('{ name: "empty" parallel {} }'))
+def test_empty_parallel_succeeds() -> None:
+    op, md = run(root('{ name: "empty" parallel {} }'))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"empty": "SUCCEEDED"}
 
 
-# --- selector -----------------------------------------------------------------------------------
-
-
-def test_selector_runs_the_first_branch_whose_condition_holds(cell: Cell) -> None:
+def test_selector_runs_the_first_branch_whose_condition_holds() -> None:
     op, md = run(
-        cell,
         root(
             seq(
                 data("x", "2", name="set"),
@@ -176,27 +163,26 @@ def test_selector_runs_the_first_branch_whose_condition_holds(cell: Cell) -> Non
     assert condition(branches[0].condition) == ("FINISHED", False)
     assert condition(branches[1].condition) == ("FINISHED", True)
     assert condition(branches[2].condition) == ("ACCEPTED", None)  # never evaluated
-    assert blackboard(cell, op)["took"] == "two"
+    assert blackboard(op)["took"] == "two"
 
 
-def test_selector_branch_without_condition_is_taken(cell: Cell) -> None:
-    op, md = run(cell, root(selector((cel("false"), noop("no")), (None, noop("yes")))))
+def test_selector_branch_without_condition_is_taken() -> None:
+    op, md = run(root(selector((cel("false"), noop("no")), (None, noop("yes")))))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"pick": "SUCCEEDED", "no": "ACCEPTED", "yes": "SUCCEEDED"}
 
 
-def test_selector_result_is_the_chosen_branch_result(cell: Cell) -> None:
+def test_selector_result_is_the_chosen_branch_result() -> None:
     op, md = run(
-        cell,
         root(selector((cel("true"), fail("chosen failed", name="chosen")), (None, noop("other")))),
     )
     assert op_state(op) == "FAILED"
     assert states(md) == {"pick": "FAILED", "chosen": "FAILED", "other": "ACCEPTED"}
-    assert op.error.message == "chosen failed"
+    assert op.error.title == "chosen failed"
 
 
-def test_selector_fails_when_no_condition_holds(cell: Cell) -> None:
-    op, md = run(cell, root(selector((cel("false"), noop("a")), (cel("1 > 2"), noop("b")))))
+def test_selector_fails_when_no_condition_holds() -> None:
+    op, md = run(root(selector((cel("false"), noop("a")), (cel("1 > 2"), noop("b")))))
     assert op_state(op) == "FAILED"
     assert states(md) == {"pick": "FAILED", "a": "ACCEPTED", "b": "ACCEPTED"}
     assert reason(md, "pick") == "FAILED_EXECUTION"
@@ -216,28 +202,24 @@ def test_selector_deprecated_children_are_guarded_by_their_decorator_conditions(
         noop("c"),
     ]
     kids = " ".join(f"children {c}" for c in guarded)
-    op, md = run(cell, root(f'{{ name: "pick" selector {{ {kids} }} }}'))
+    op, md = run(root(f'{{ name: "pick" selector {{ {kids} }} }}'))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"pick": "SUCCEEDED", "a": "ACCEPTED", "b": "SUCCEEDED", "c": "ACCEPTED"}
     assert condition(node(md, "a").decorators.condition) == ("FINISHED", False)
     assert condition(node(md, "b").decorators.condition) == ("FINISHED", True)
-    assert blackboard(cell, op) == {"took": "b"}
+    assert blackboard(op) == {"took": "b"}
 
 
-def test_selector_deprecated_children_without_satisfied_guard_fail(cell: Cell) -> None:
+def test_selector_deprecated_children_without_satisfied_guard_fail() -> None:
     guarded = [decorate(noop(n), f"condition {{ {cel('false')} }}") for n in ("a", "b")]
     kids = " ".join(f"children {c}" for c in guarded)
-    op, md = run(cell, root(f'{{ name: "pick" selector {{ {kids} }} }}'))
+    op, md = run(root(f'{{ name: "pick" selector {{ {kids} }} }}'))
     assert op_state(op) == "FAILED"
     assert states(md) == {"pick": "FAILED", "a": "ACCEPTED", "b": "ACCEPTED"}
 
 
-# --- fallback -----------------------------------------------------------------------------------
-
-
-def test_fallback_first_success_wins(cell: Cell) -> None:
+def test_fallback_first_success_wins() -> None:
     op, md = run(
-        cell,
         root(
             fallback(
                 (None, fail("first try failed", name="t1")),
@@ -248,12 +230,12 @@ def test_fallback_first_success_wins(cell: Cell) -> None:
     )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"fb": "SUCCEEDED", "t1": "FAILED", "t2": "SUCCEEDED", "t3": "ACCEPTED"}
-    assert blackboard(cell, op) == {"took": "second"}
+    assert blackboard(op) == {"took": "second"}
 
 
-def test_fallback_fails_when_every_try_fails(cell: Cell) -> None:
+def test_fallback_fails_when_every_try_fails() -> None:
     op, md = run(
-        cell, root(fallback((None, fail("first", name="t1")), (None, fail("second", name="t2"))))
+        root(fallback((None, fail("first", name="t1")), (None, fail("second", name="t2"))))
     )
     assert op_state(op) == "FAILED"
     assert states(md) == {"fb": "FAILED", "t1": "FAILED", "t2": "FAILED"}
@@ -264,9 +246,8 @@ def test_fallback_fails_when_every_try_fails(cell: Cell) -> None:
     assert [c.title for c in status.context] == ["first", "second"]
 
 
-def test_fallback_skips_a_try_whose_condition_is_unsatisfied(cell: Cell) -> None:
+def test_fallback_skips_a_try_whose_condition_is_unsatisfied() -> None:
     op, md = run(
-        cell,
         root(
             fallback(
                 (cel("false"), log("skipped", name="t1", into="took")),
@@ -279,38 +260,34 @@ def test_fallback_skips_a_try_whose_condition_is_unsatisfied(cell: Cell) -> None
     tries = node(md, "fb").fallback.tries
     assert condition(tries[0].condition) == ("FINISHED", False)
     assert condition(tries[1].condition) == ("FINISHED", True)
-    assert blackboard(cell, op) == {"took": "ran"}
+    assert blackboard(op) == {"took": "ran"}
 
 
-def test_fallback_with_only_unsatisfied_tries_fails(cell: Cell) -> None:
-    op, md = run(cell, root(fallback((cel("false"), noop("t1")))))
+def test_fallback_with_only_unsatisfied_tries_fails() -> None:
+    op, md = run(root(fallback((cel("false"), noop("t1")))))
     assert op_state(op) == "FAILED"
     assert states(md) == {"fb": "FAILED", "t1": "ACCEPTED"}
 
 
-def test_fallback_deprecated_children_form(cell: Cell) -> None:
+def test_fallback_deprecated_children_form() -> None:
     kids = " ".join(f"children {c}" for c in (fail("nope", name="c1"), noop("c2"), noop("c3")))
-    op, md = run(cell, root(f'{{ name: "fb" fallback {{ {kids} }} }}'))
+    op, md = run(root(f'{{ name: "fb" fallback {{ {kids} }} }}'))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"fb": "SUCCEEDED", "c1": "FAILED", "c2": "SUCCEEDED", "c3": "ACCEPTED"}
 
 
-def test_empty_fallback_fails(cell: Cell) -> None:
-    op, md = run(cell, root('{ name: "fb" fallback {} }'))
+def test_empty_fallback_fails() -> None:
+    op, md = run(root('{ name: "fb" fallback {} }'))
     assert op_state(op) == "FAILED"
     assert states(md) == {"fb": "FAILED"}
     assert reason(md, "fb") == "FAILED_EXECUTION"
 
 
-# --- branch -------------------------------------------------------------------------------------
-
-
 @pytest.mark.parametrize(
     ("flag", "taken", "skipped"), [("true", "then", "else"), ("false", "else", "then")]
 )
-def test_branch_runs_then_or_else(cell: Cell, flag: str, taken: str, skipped: str) -> None:
+def test_branch_runs_then_or_else(flag: str, taken: str, skipped: str) -> None:
     op, md = run(
-        cell,
         root(
             seq(
                 data("flag", flag, name="set"),
@@ -332,14 +309,14 @@ def test_branch_runs_then_or_else(cell: Cell, flag: str, taken: str, skipped: st
         skipped: "ACCEPTED",
     }
     assert condition(getattr(node(md, "br").branch, "if")) == ("FINISHED", flag == "true")
-    assert blackboard(cell, op)["took"] == taken
+    assert blackboard(op)["took"] == taken
 
 
-def test_branch_result_is_the_child_result(cell: Cell) -> None:
-    op, md = run(cell, root(branch(cel("true"), fail("then failed", name="then"), noop("else"))))
+def test_branch_result_is_the_child_result() -> None:
+    op, md = run(root(branch(cel("true"), fail("then failed", name="then"), noop("else"))))
     assert op_state(op) == "FAILED"
     assert states(md) == {"br": "FAILED", "then": "FAILED", "else": "ACCEPTED"}
-    assert op.error.message == "then failed"
+    assert op.error.title == "then failed"
 
 
 @pytest.mark.parametrize(
@@ -350,10 +327,9 @@ def test_branch_result_is_the_child_result(cell: Cell) -> None:
     ],
 )
 def test_branch_missing_child_counts_as_success(
-    cell: Cell, flag: str, then: str | None, otherwise: str | None, present: str
+    flag: str, then: str | None, otherwise: str | None, present: str
 ) -> None:
     op, md = run(
-        cell,
         root(
             branch(
                 cel(flag),
@@ -366,10 +342,7 @@ def test_branch_missing_child_counts_as_success(
     assert states(md) == {"br": "SUCCEEDED", present: "ACCEPTED"}
 
 
-# --- retry --------------------------------------------------------------------------------------
-
-
-def test_retry_succeeds_after_failures_with_recovery(cell: Cell) -> None:
+def test_retry_succeeds_after_failures_with_recovery() -> None:
     attempt = seq(
         data("seen", "seen + [n]", name="record"),
         branch(
@@ -380,7 +353,6 @@ def test_retry_succeeds_after_failures_with_recovery(cell: Cell) -> None:
         name="attempt",
     )
     op, md = run(
-        cell,
         root(
             seq(
                 data("seen", "[]", name="init_seen"),
@@ -408,19 +380,18 @@ def test_retry_succeeds_after_failures_with_recovery(cell: Cell) -> None:
         "recover": "ACCEPTED",  # ran after tries 1 and 2, then reset with the child
     }
     assert node(md, "retry").retry.num_tries == 3
-    values = blackboard(cell, op)
+    values = blackboard(op)
     assert values["seen"] == [0, 1, 2]  # the counter is 0 for the first try
     assert values["recoveries"] == 2
     assert values["n"] == 2
     assert values["result"] == "made it"
 
 
-def test_retry_fails_when_max_tries_is_reached(cell: Cell) -> None:
+def test_retry_fails_when_max_tries_is_reached() -> None:
     attempt = seq(
         data("seen", "seen + [n]", name="record"), fail("always", name="always"), name="attempt"
     )
     op, md = run(
-        cell,
         root(
             seq(
                 data("seen", "[]", name="init_seen"),
@@ -447,20 +418,20 @@ def test_retry_fails_when_max_tries_is_reached(cell: Cell) -> None:
     }
     assert reason(md, "retry") == "FAILED_EXECUTION"
     assert node(md, "retry").retry.num_tries == 3
-    values = blackboard(cell, op)
+    values = blackboard(op)
     assert values["seen"] == [0, 1, 2]
     assert values["recoveries"] == 2
-    assert op.error.message == "always"
+    assert op.error.title == "always"
 
 
-def test_retry_without_recovery_reruns_the_child(cell: Cell) -> None:
+def test_retry_without_recovery_reruns_the_child() -> None:
     attempt = seq(
         data("seen", "seen + [n]", name="record"),
         branch(cel("n == 0"), fail("first fails", name="first_fails"), None),
         name="attempt",
     )
     op, md = run(
-        cell, root(seq(data("seen", "[]", name="init"), retry(attempt, max_tries=2), name="main"))
+        root(seq(data("seen", "[]", name="init"), retry(attempt, max_tries=2), name="main"))
     )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {
@@ -473,12 +444,11 @@ def test_retry_without_recovery_reruns_the_child(cell: Cell) -> None:
         "first_fails": "ACCEPTED",
     }
     assert node(md, "retry").retry.num_tries == 2
-    assert blackboard(cell, op)["seen"] == [0, 1]
+    assert blackboard(op)["seen"] == [0, 1]
 
 
-def test_retry_fails_when_recovery_fails(cell: Cell) -> None:
+def test_retry_fails_when_recovery_fails() -> None:
     op, md = run(
-        cell,
         root(
             retry(
                 fail("child failed", name="child"),
@@ -490,16 +460,12 @@ def test_retry_fails_when_recovery_fails(cell: Cell) -> None:
     assert op_state(op) == "FAILED"
     assert states(md) == {"retry": "FAILED", "child": "FAILED", "recover": "FAILED"}
     assert node(md, "retry").retry.num_tries == 1
-    assert op.error.message == "recovery failed"
-    assert blackboard(cell, op) == {"n": 0}
+    assert op.error.title == "recovery failed"
+    assert blackboard(op) == {"n": 0}
 
 
-# --- loop ---------------------------------------------------------------------------------------
-
-
-def test_loop_runs_max_times(cell: Cell) -> None:
+def test_loop_runs_max_times() -> None:
     op, md = run(
-        cell,
         root(
             seq(
                 data("seen", "[]", name="init"),
@@ -516,14 +482,13 @@ def test_loop_runs_max_times(cell: Cell) -> None:
         "body": "SUCCEEDED",
     }
     assert node(md, "loop").loop.num_times == 3
-    values = blackboard(cell, op)
+    values = blackboard(op)
     assert values["seen"] == [0, 1, 2]
     assert values["i"] == 2
 
 
-def test_loop_while_condition_over_the_counter(cell: Cell) -> None:
+def test_loop_while_condition_over_the_counter() -> None:
     op, md = run(
-        cell,
         root(
             seq(
                 data("seen", "[]", name="init"),
@@ -541,28 +506,27 @@ def test_loop_while_condition_over_the_counter(cell: Cell) -> None:
     }  # reset before the check that ended the loop
     assert node(md, "loop").loop.num_times == 2
     assert condition(getattr(node(md, "loop").loop, "while")) == ("FINISHED", False)
-    assert blackboard(cell, op)["seen"] == [0, 1]
+    assert blackboard(op)["seen"] == [0, 1]
 
 
-def test_loop_while_unsatisfied_at_once_runs_zero_iterations(cell: Cell) -> None:
+def test_loop_while_unsatisfied_at_once_runs_zero_iterations() -> None:
     op, md = run(
-        cell,
         root(loop(log("never", name="body", into="ran"), extra=f"while {{ {cel('false')} }}")),
     )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"loop": "SUCCEEDED", "body": "ACCEPTED"}
     assert node(md, "loop").loop.num_times == 0
-    assert "ran" not in blackboard(cell, op)
+    assert "ran" not in blackboard(op)
 
 
-def test_loop_fails_when_do_fails(cell: Cell) -> None:
+def test_loop_fails_when_do_fails() -> None:
     # No while and no max_times: the loop repeats until its body fails.
     body = seq(
         data("seen", "seen + [i]", name="record"),
         branch(cel("i == 2"), fail("third iteration failed", name="boom"), None),
         name="body",
     )
-    op, md = run(cell, root(seq(data("seen", "[]", name="init"), loop(body), name="main")))
+    op, md = run(root(seq(data("seen", "[]", name="init"), loop(body), name="main")))
     assert op_state(op) == "FAILED"
     assert states(md) == {
         "main": "FAILED",
@@ -575,11 +539,11 @@ def test_loop_fails_when_do_fails(cell: Cell) -> None:
     }
     assert reason(md, "loop") == "FAILED_EXECUTION"
     assert node(md, "loop").loop.num_times == 2
-    assert blackboard(cell, op)["seen"] == [0, 1, 2]
-    assert op.error.message == "third iteration failed"
+    assert blackboard(op)["seen"] == [0, 1, 2]
+    assert op.error.title == "third iteration failed"
 
 
-def test_loop_for_each_over_protos(cell: Cell) -> None:
+def test_loop_for_each_over_protos() -> None:
     items = " ".join(
         f"items {{ [type.googleapis.com/intrinsic_proto.status.ExtendedStatus] "
         f'{{ title: "{t}" }} }}'
@@ -587,7 +551,6 @@ def test_loop_for_each_over_protos(cell: Cell) -> None:
     )
     for_each = f'for_each {{ protos {{ {items} }} value_blackboard_key: "item" }}'
     op, md = run(
-        cell,
         root(
             seq(
                 data("seen", "[]", name="init"),
@@ -607,17 +570,16 @@ def test_loop_for_each_over_protos(cell: Cell) -> None:
         "body": "ACCEPTED",
     }
     assert node(md, "loop").loop.num_times == 3
-    values = blackboard(cell, op)
+    values = blackboard(op)
     assert values["seen"] == ["0:a", "1:b", "2:c"]
     assert values["item"].title == "c"
 
 
-def test_loop_for_each_over_a_generator_expression(cell: Cell) -> None:
+def test_loop_for_each_over_a_generator_expression() -> None:
     for_each = (
         'for_each { generator_cel_expression: "xs.map(x, x * 10)" value_blackboard_key: "item" }'
     )
     op, _md = run(
-        cell,
         root(
             seq(
                 data("xs", "[1, 2, 3]", name="init_xs"),
@@ -629,7 +591,7 @@ def test_loop_for_each_over_a_generator_expression(cell: Cell) -> None:
         ),
     )
     assert op_state(op) == "SUCCEEDED"
-    _, md = op, metadata_of(op)
+    _, md = op, op.md
     assert states(md) == {
         "main": "SUCCEEDED",
         "init_xs": "SUCCEEDED",
@@ -641,24 +603,20 @@ def test_loop_for_each_over_a_generator_expression(cell: Cell) -> None:
     assert result(op) == 60
 
 
-def test_loop_for_each_generator_error_fails_theloop(cell: Cell) -> None:
+def test_loop_for_each_generator_error_fails_theloop() -> None:
     for_each = 'for_each { generator_cel_expression: "missing_list" value_blackboard_key: "x" }'
-    op, md = run(cell, root(loop(noop("body"), counter="", extra=for_each)))
+    op, md = run(root(loop(noop("body"), counter="", extra=for_each)))
     assert op_state(op) == "FAILED"
     assert states(md) == {"loop": "FAILED", "body": "ACCEPTED"}
     assert "missing_list" in error_status(op).title
 
 
-# --- data ---------------------------------------------------------------------------------------
-
-
-def test_data_create_or_update_with_proto(cell: Cell) -> None:
+def test_data_create_or_update_with_proto() -> None:
     proto = (
         "proto { [type.googleapis.com/intrinsic_proto.status.ExtendedStatus] "
         '{ title: "hello" status_code { component: "app" code: 3 } } }'
     )
     op, md = run(
-        cell,
         root(
             seq(
                 store("s", proto, name="store"),
@@ -670,26 +628,24 @@ def test_data_create_or_update_with_proto(cell: Cell) -> None:
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"main": "SUCCEEDED", "store": "SUCCEEDED"}
     assert result(op) == "hello/3"
-    stored = py(blackboard_value(cell, op, "s"))
+    stored = py(blackboard_value(op, "s"))
     assert stored.title == "hello"
     assert (stored.status_code.component, stored.status_code.code) == ("app", 3)
 
 
-def test_data_create_or_update_with_unknown_proto_type_fails(cell: Cell) -> None:
+def test_data_create_or_update_with_unknown_proto_type_fails() -> None:
     proto = 'proto { type_url: "type.googleapis.com/no.such.Message" value: "" }'
     op, md = run(
-        cell,
         root(store("s", proto, name="store")),
     )
     assert op_state(op) == "FAILED"
     assert states(md) == {"store": "FAILED"}
     assert "no.such.Message" in error_status(op).title
-    assert "s" not in blackboard(cell, op)
+    assert "s" not in blackboard(op)
 
 
-def test_data_create_or_update_with_cel_expression(cell: Cell) -> None:
+def test_data_create_or_update_with_cel_expression() -> None:
     op, md = run(
-        cell,
         root(
             seq(
                 data("x", "1 + 2", name="x"),
@@ -707,18 +663,17 @@ def test_data_create_or_update_with_cel_expression(cell: Cell) -> None:
         "again": "SUCCEEDED",
         "y": "SUCCEEDED",
     }
-    assert blackboard(cell, op) == {"x": 6, "y": "v6"}
-    assert blackboard_value(cell, op, "x").TypeName() == "google.protobuf.Int64Value"
+    assert blackboard(op) == {"x": 6, "y": "v6"}
+    assert blackboard_value(op, "x").TypeName() == "google.protobuf.Int64Value"
     assert result(op) == "v6"
 
 
-def test_data_create_or_update_with_protos(cell: Cell) -> None:
+def test_data_create_or_update_with_protos() -> None:
     items = (
         "items { [type.googleapis.com/google.protobuf.Int64Value] { value: 1 } } "
         + string_item("two")
     )
     op, md = run(
-        cell,
         root(
             seq(
                 store("list", f"protos {{ {items} }}", name="store"),
@@ -729,45 +684,20 @@ def test_data_create_or_update_with_protos(cell: Cell) -> None:
     )
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"main": "SUCCEEDED", "store": "SUCCEEDED"}
-    assert blackboard_value(cell, op, "list").TypeName() == "intrinsic_proto.executive.AnyList"
-    assert blackboard(cell, op) == {"list": [1, "two"]}
+    assert blackboard_value(op, "list").TypeName() == "intrinsic_proto.executive.AnyList"
+    assert blackboard(op) == {"list": [1, "two"]}
     assert result(op) == "two/2"
 
 
-def test_data_remove_deletes_the_key(cell: Cell) -> None:
-    op, md = run(
-        cell,
-        root(
-            seq(
-                data("x", "1", name="set_x"),
-                data("y", "2", name="set_y"),
-                '{ name: "rm" data { remove { blackboard_key: "x" } } }',
-                name="main",
-            )
-        ),
-    )
-    assert op_state(op) == "SUCCEEDED"
-    assert states(md) == {
-        "main": "SUCCEEDED",
-        "set_x": "SUCCEEDED",
-        "set_y": "SUCCEEDED",
-        "rm": "SUCCEEDED",
-    }
-    assert blackboard(cell, op) == {"y": 2}
-    with pytest.raises(grpc.RpcError) as caught:
-        blackboard_value(cell, op, "x")
-    assert caught.value.code() == grpc.StatusCode.NOT_FOUND
-
-
-def test_data_remove_of_a_missing_key_succeeds(cell: Cell) -> None:
-    op, md = run(cell, root('{ name: "rm" data { remove { blackboard_key: "nothing" } } }'))
+def test_data_remove_of_a_missing_key_succeeds() -> None:
+    op, md = run(root('{ name: "rm" data { remove { blackboard_key: "nothing" } } }'))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"rm": "SUCCEEDED"}
-    assert blackboard(cell, op) == {}
+    assert blackboard(op) == {}
 
 
-def test_data_cel_evaluation_error_fails_the_node(cell: Cell) -> None:
-    op, md = run(cell, root(seq(data("y", "nope + 1", name="compute"), noop("after"), name="main")))
+def test_data_cel_evaluation_error_fails_the_node() -> None:
+    op, md = run(root(seq(data("y", "nope + 1", name="compute"), noop("after"), name="main")))
     assert op_state(op) == "FAILED"
     assert states(md) == {"main": "FAILED", "compute": "FAILED", "after": "ACCEPTED"}
     assert reason(md, "compute") == "FAILED_EXECUTION"
@@ -776,14 +706,11 @@ def test_data_cel_evaluation_error_fails_the_node(cell: Cell) -> None:
     assert status.severity == ExtendedStatus.ERROR
     ref = status.related_to.behavior_tree_node
     assert (ref.tree_id, ref.node_id) == (md.behavior_tree.tree_id, node(md, "compute").id)
-    assert op.error.message == status.title
-    assert blackboard(cell, op) == {}
+    assert op.error.title == status.title
+    assert blackboard(op) == {}
 
 
-# --- fail ---------------------------------------------------------------------------------------
-
-
-def test_fail_node_fails_with_its_extended_status(cell: Cell) -> None:
+def test_fail_node_fails_with_its_extended_status() -> None:
     fail_node = decorate(
         '{ name: "stop" fail {} }',
         (
@@ -791,7 +718,7 @@ def test_fail_node_fails_with_its_extended_status(cell: Cell) -> None:
             'status_code { component: "my.app" code: 42 } } } }'
         ),
     )
-    op, md = run(cell, root(seq(noop("before"), fail_node, noop("after"), name="main")))
+    op, md = run(root(seq(noop("before"), fail_node, noop("after"), name="main")))
     assert op_state(op) == "FAILED"
     assert states(md) == {
         "main": "FAILED",
@@ -800,7 +727,7 @@ def test_fail_node_fails_with_its_extended_status(cell: Cell) -> None:
         "after": "ACCEPTED",
     }
     assert reason(md, "stop") == "FAILED_EXECUTION"
-    assert op.error.message == "custom failure"
+    assert op.error.title == "custom failure"
     status = error_status(op)
     assert status.title == "custom failure"
     assert (status.status_code.component, status.status_code.code) == ("my.app", 42)
@@ -808,8 +735,8 @@ def test_fail_node_fails_with_its_extended_status(cell: Cell) -> None:
     assert (ref.tree_id, ref.node_id) == (md.behavior_tree.tree_id, node(md, "stop").id)
 
 
-def test_fail_node_without_status_still_fails(cell: Cell) -> None:
-    op, md = run(cell, root('{ name: "stop" fail {} }'))
+def test_fail_node_without_status_still_fails() -> None:
+    op, md = run(root('{ name: "stop" fail {} }'))
     assert op_state(op) == "FAILED"
     assert states(md) == {"stop": "FAILED"}
     assert reason(md, "stop") == "FAILED_EXECUTION"
@@ -818,16 +745,12 @@ def test_fail_node_without_status_still_fails(cell: Cell) -> None:
     assert status.related_to.behavior_tree_node.node_id == node(md, "stop").id
 
 
-# --- sub_tree -----------------------------------------------------------------------------------
-
-
-def test_sub_tree_runs_its_tree_with_its_own_ids(cell: Cell) -> None:
+def test_sub_tree_runs_its_tree_with_its_own_ids() -> None:
     inner = (
         'tree { tree_id: "inner" root { name: "inner_root" sequence { '
         f"children {log('from inner', name='inner_log', into='x')} }} }} }}"
     )
     op, md = run(
-        cell,
         root(
             seq(
                 f'{{ name: "call" sub_tree {{ {inner} }} }}',
@@ -854,13 +777,12 @@ def test_sub_tree_runs_its_tree_with_its_own_ids(cell: Cell) -> None:
     assert result(op) == "from inner!"
 
 
-def test_sub_tree_fails_when_its_tree_fails(cell: Cell) -> None:
+def test_sub_tree_fails_when_its_tree_fails() -> None:
     stop = decorate(
         '{ name: "inner_fail" fail {} }',
         'on_failure { emit_extended_status { extended_status { title: "inner" } } }',
     )
     op, md = run(
-        cell,
         root(
             seq(
                 f'{{ name: "call" sub_tree {{ tree {{ root {stop} }} }} }}',
@@ -885,66 +807,14 @@ def test_sub_tree_fails_when_its_tree_fails(cell: Cell) -> None:
     assert (ref.tree_id, ref.node_id) == (sub.tree_id, node(md, "inner_fail").id)
 
 
-# --- debug --------------------------------------------------------------------------------------
-
-
-def test_debug_without_suspend_succeeds(cell: Cell) -> None:
-    op, md = run(cell, root(seq('{ name: "dbg" debug {} }', noop("after"), name="main")))
+def test_debug_without_suspend_succeeds() -> None:
+    op, md = run(root(seq('{ name: "dbg" debug {} }', noop("after"), name="main")))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"main": "SUCCEEDED", "dbg": "SUCCEEDED", "after": "SUCCEEDED"}
 
 
-@pytest.mark.parametrize("fail_on_resume", [False, True])
-def test_debug_suspend_suspends_until_resumed(cell: Cell, fail_on_resume: bool) -> None:
-    suspend = "suspend { fail_on_resume: true }" if fail_on_resume else "suspend {}"
+def test_task_success_stores_the_return_value() -> None:
     op, md = run(
-        cell,
-        root(
-            seq(
-                noop("before"),
-                f'{{ name: "dbg" debug {{ {suspend} }} }}',
-                log("after", name="after", into="after"),
-                name="main",
-            )
-        ),
-    )
-    assert op_state(op) == "SUSPENDED"
-    assert not op.done
-    assert states(md) == {
-        "main": "SUSPENDED",
-        "before": "SUCCEEDED",
-        "dbg": "SUSPENDED",
-        "after": "ACCEPTED",
-    }
-
-    op, md = resume_until_done(cell.client, op.name)
-    if fail_on_resume:
-        assert op_state(op) == "FAILED"
-        assert states(md) == {
-            "main": "FAILED",
-            "before": "SUCCEEDED",
-            "dbg": "FAILED",
-            "after": "ACCEPTED",
-        }
-        assert "resume" in error_status(op).title
-        assert error_status(op).related_to.behavior_tree_node.node_id == node(md, "dbg").id
-    else:
-        assert op_state(op) == "SUCCEEDED"
-        assert states(md) == {
-            "main": "SUCCEEDED",
-            "before": "SUCCEEDED",
-            "dbg": "SUCCEEDED",
-            "after": "SUCCEEDED",
-        }
-        assert blackboard(cell, op) == {"after": "after"}
-
-
-# --- task ---------------------------------------------------------------------------------------
-
-
-def test_task_success_stores_the_return_value(cell: Cell) -> None:
-    op, md = run(
-        cell,
         root(
             seq(
                 log("hello", name="greet", into="greeting"),
@@ -962,35 +832,12 @@ def test_task_success_stores_the_return_value(cell: Cell) -> None:
         "noop": "SUCCEEDED",
     }
     assert [task_state(md, n) for n in ("greet", "quiet", "noop")] == ["SUCCEEDED"] * 3
-    value = blackboard_value(cell, op, "greeting")
+    value = blackboard_value(op, "greeting")
     assert value.TypeName() == "google.protobuf.StringValue"
-    assert blackboard(cell, op) == {"greeting": "hello"}  # no return_value_name: not stored
+    assert blackboard(op) == {"greeting": "hello"}  # no return_value_name: not stored
 
 
-def test_task_failure_reports_the_skill_status(cell: Cell) -> None:
-    op, md = run(
-        cell,
-        root(seq(noop("before"), fail("gripper jammed", name="pick"), noop("after"), name="main")),
-    )
-    assert op_state(op) == "FAILED"
-    assert states(md) == {
-        "main": "FAILED",
-        "before": "SUCCEEDED",
-        "pick": "FAILED",
-        "after": "ACCEPTED",
-    }
-    assert reason(md, "pick") == "FAILED_EXECUTION"
-    assert task_state(md, "pick") == "FAILED"
-    assert op.error.code == code_pb2.UNKNOWN
-    assert op.error.message == "gripper jammed"
-    status = error_status(op)
-    assert status.title == "gripper jammed"
-    assert (status.status_code.component, status.status_code.code) == ("executive.skills", 1)
-    ref = status.related_to.behavior_tree_node
-    assert (ref.tree_id, ref.node_id) == (md.behavior_tree.tree_id, node(md, "pick").id)
-
-
-def test_task_parameter_assignments_change_the_effective_parameters(cell: Cell) -> None:
+def test_task_parameter_assignments_change_the_effective_parameters() -> None:
     greet = task(
         "executive.log",
         name="greet",
@@ -1000,17 +847,17 @@ def test_task_parameter_assignments_change_the_effective_parameters(cell: Cell) 
             'return_value_name: "out"'
         ),
     )
-    op, md = run(cell, root(seq(data("who", "'world'", name="set"), greet, name="main")))
+    op, md = run(root(seq(data("who", "'world'", name="set"), greet, name="main")))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"main": "SUCCEEDED", "set": "SUCCEEDED", "greet": "SUCCEEDED"}
-    assert blackboard(cell, op)["out"] == "hello world"
+    assert blackboard(op)["out"] == "hello world"
     # The uploaded parameters are never modified.
     shown = wrappers_pb2.StringValue()
     assert node(md, "greet").task.call_behavior.parameters.Unpack(shown)
     assert shown.value == "static"
 
 
-def test_task_parameter_assignment_error_fails_the_node(cell: Cell) -> None:
+def test_task_parameter_assignment_error_fails_the_node() -> None:
     greet = task(
         "executive.log",
         name="greet",
@@ -1020,39 +867,21 @@ def test_task_parameter_assignment_error_fails_the_node(cell: Cell) -> None:
             'return_value_name: "out"'
         ),
     )
-    op, md = run(cell, root(greet))
+    op, md = run(root(greet))
     assert op_state(op) == "FAILED"
     assert states(md) == {"greet": "FAILED"}
     assert task_state(md, "greet") == "ACCEPTED"  # the skill never started
     status = error_status(op)
     assert "nobody" in status.title
     assert status.related_to.behavior_tree_node.node_id == node(md, "greet").id
-    assert blackboard(cell, op) == {}
+    assert blackboard(op) == {}
 
 
-def test_task_execute_timeout_fails_a_long_skill(cell: Cell) -> None:
-    slow = task(
-        "executive.wait",
-        name="slow",
-        params="[type.googleapis.com/google.protobuf.Duration] { seconds: 1 }",
-        extra="skill_execution_options { execute_timeout { nanos: 50000000 } }",
-    )
-    op, md = run(cell, root(seq(slow, noop("after"), name="main")))
-    assert op_state(op) == "FAILED"
-    assert states(md) == {"main": "FAILED", "slow": "FAILED", "after": "ACCEPTED"}
-    assert reason(md, "slow") == "FAILED_EXECUTION"
-    assert op.error.code == code_pb2.DEADLINE_EXCEEDED
-    assert "timed out" in error_status(op).title
-
-
-# --- decorators ---------------------------------------------------------------------------------
-
-
-def test_decorator_condition_unsatisfied_fails_without_running(cell: Cell) -> None:
+def test_decorator_condition_unsatisfied_fails_without_running() -> None:
     guarded = decorate(
         seq(log("ran", name="inner", into="ran"), name="guarded"), f"condition {{ {cel('x > 5')} }}"
     )
-    op, md = run(cell, root(seq(data("x", "1", name="set"), guarded, noop("after"), name="main")))
+    op, md = run(root(seq(data("x", "1", name="set"), guarded, noop("after"), name="main")))
     assert op_state(op) == "FAILED"
     assert states(md) == {
         "main": "FAILED",
@@ -1065,21 +894,21 @@ def test_decorator_condition_unsatisfied_fails_without_running(cell: Cell) -> No
     assert reason(md, "main") == "FAILED_EXECUTION"
     assert condition(node(md, "guarded").decorators.condition) == ("FINISHED", False)
     assert task_state(md, "inner") == "ACCEPTED"
-    assert blackboard(cell, op) == {"x": 1}
+    assert blackboard(op) == {"x": 1}
     status = error_status(op)
     assert status.related_to.behavior_tree_node.node_id == node(md, "guarded").id
 
 
-def test_decorator_condition_satisfied_runs_the_node(cell: Cell) -> None:
+def test_decorator_condition_satisfied_runs_the_node() -> None:
     guarded = decorate(log("ran", name="guarded", into="ran"), f"condition {{ {cel('x > 0')} }}")
-    op, md = run(cell, root(seq(data("x", "1", name="set"), guarded, name="main")))
+    op, md = run(root(seq(data("x", "1", name="set"), guarded, name="main")))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"main": "SUCCEEDED", "set": "SUCCEEDED", "guarded": "SUCCEEDED"}
     assert condition(node(md, "guarded").decorators.condition) == ("FINISHED", True)
-    assert blackboard(cell, op) == {"x": 1, "ran": "ran"}
+    assert blackboard(op) == {"x": 1, "ran": "ran"}
 
 
-def test_on_failure_writes_the_given_extended_status_with_context(cell: Cell) -> None:
+def test_on_failure_writes_the_given_extended_status_with_context() -> None:
     pick = decorate(
         fail("gripper jammed", name="pick"),
         (
@@ -1088,10 +917,10 @@ def test_on_failure_writes_the_given_extended_status_with_context(cell: Cell) ->
         ),
     )
     ok = decorate(noop("ok"), 'on_failure { emit_extended_status { to_blackboard_key: "ok_why" } }')
-    op, md = run(cell, root(fallback((None, pick), (None, ok))))
+    op, md = run(root(fallback((None, pick), (None, ok))))
     assert op_state(op) == "SUCCEEDED"
     assert states(md) == {"fb": "SUCCEEDED", "pick": "FAILED", "ok": "SUCCEEDED"}
-    values = blackboard(cell, op)
+    values = blackboard(op)
     assert set(values) == {"why"}  # a node that succeeds leaves its key untouched
     why = values["why"]
     assert why.title == "pick failed"
@@ -1099,15 +928,15 @@ def test_on_failure_writes_the_given_extended_status_with_context(cell: Cell) ->
     assert [c.title for c in why.context] == ["gripper jammed"]
 
 
-def test_on_failure_without_extended_status_writes_the_propagated_status(cell: Cell) -> None:
+def test_on_failure_without_extended_status_writes_the_propagated_status() -> None:
     pick = decorate(
         seq(noop("before"), fail("gripper jammed", name="skill"), name="pick"),
         'on_failure { emit_extended_status { to_blackboard_key: "why" } }',
     )
-    op, md = run(cell, root(pick))
+    op, md = run(root(pick))
     assert op_state(op) == "FAILED"
     assert states(md) == {"pick": "FAILED", "before": "SUCCEEDED", "skill": "FAILED"}
-    why = blackboard(cell, op)["why"]
+    why = blackboard(op)["why"]
     assert why.title == "gripper jammed"
     assert (why.status_code.component, why.status_code.code) == ("executive.skills", 1)
     assert error_status(op).title == "gripper jammed"
