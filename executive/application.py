@@ -25,7 +25,7 @@ from google.protobuf import timestamp_pb2
 from google.protobuf.message import Message
 
 from bt.load import TreeValidationError, load_tree
-from eventstore import ANY_VERSION, NO_STREAM, Recorder
+from eventstore import ANY_VERSION, NO_STREAM, NewEvent, Recorder
 from executive import aggregate, codec, timetravel
 from executive.aggregate import OperationState, fold, stream_name
 from executive.at_rest import at_rest_summary, record_at_rest
@@ -40,7 +40,7 @@ from executive.lifecycle import TERMINAL
 from executive.operation import Decide, Operation
 from executive.recovery import RecoveryPolicy
 from executive.snapshots import SnapshotBook
-from executive.store_health import StoreHealth
+from executive.store_health import StoreHealth, cannot_write
 from executive.streams import (
     AT_REST_STREAM,
     CLOSED_STREAM,
@@ -334,7 +334,7 @@ class Executive:
             record.accepted = True
             record.operation_name = name
             events = [record, *aggregate.decide_create(name, loaded, None, now)]
-            await self.store.append(stream_name(name), codec.encode_all(events), NO_STREAM)
+            await self._append(stream_name(name), codec.encode_all(events), NO_STREAM)
             state = fold(events)
             state.version = len(events)
             op = self._operation(state)
@@ -364,8 +364,18 @@ class Executive:
             closed = ev.OperationStreamClosed(
                 name=name, stream=stream_name(name), version=op.state.version
             )
-            await self.store.append(CLOSED_STREAM, codec.encode_all([closed]), ANY_VERSION)
+            await self._append(CLOSED_STREAM, codec.encode_all([closed]), ANY_VERSION)
         return op
+
+    async def _append(self, stream: str, events: list[NewEvent], expected_version: int) -> None:
+        """An append of the executive's own (not an operation's): a store that cannot write
+        is marked down, as an operation's failed append marks it."""
+        try:
+            await self.store.append(stream, events, expected_version)
+        except Exception as exc:
+            if cannot_write(exc):
+                self.health.failed(exc)
+            raise
 
     async def record_rejection(self, record: ev.CommandRecorded, exc: ExecutiveError) -> None:
         """Log a command that concerns no existing operation, with why it was refused."""
@@ -373,7 +383,7 @@ class Executive:
         record.accepted = False
         record.code = exc.grpc_code
         record.reason = exc.message
-        await self.store.append(EXECUTIVE_STREAM, codec.encode_all([record]), ANY_VERSION)
+        await self._append(EXECUTIVE_STREAM, codec.encode_all([record]), ANY_VERSION)
 
     async def start_operation(
         self, name: str, request: executive_service_pb2.StartOperationRequest, actor: Actor
@@ -412,7 +422,7 @@ class Executive:
             record.at.CopyFrom(now)
             record.accepted = True
             record.operation_name = name
-            await self.store.append(stream_name(name), codec.encode_all(events), NO_STREAM)
+            await self._append(stream_name(name), codec.encode_all(events), NO_STREAM)
             op = self._operation(fold(events))
             self._operations[name] = op
             return op

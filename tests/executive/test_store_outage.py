@@ -310,3 +310,30 @@ def test_a_restart_while_the_disk_is_full_recovers_as_after_a_crash(tmp_path: Pa
     assert len(starts) == 6 and len(retries) == 1
     lines = [(c, int(a)) for c, a in (line.split() for line in counted.read_text().splitlines())]
     assert sorted(lines) == sorted(starts + retries)
+
+
+def test_a_create_the_log_cannot_take_is_unavailable_and_marks_the_store_down(
+    tmp_path: Path,
+) -> None:
+    async def main() -> None:
+        async with await open_sqlite(tmp_path / "x.db") as store:
+            faulty = FaultyLog(store, "before", fail_at=0)
+            app = Executive(faulty, default_skills())  # type: ignore[arg-type]
+            await app.start()
+            ups: list[bool] = []
+            app.health.on_change(ups.append)
+            request = pb.CreateOperationRequest(
+                behavior_tree=tree(root(seq(task("executive.noop"))))
+            )
+            async with served(app) as stub:
+                faulty.arm()
+                with pytest.raises(grpc.aio.AioRpcError) as refused:
+                    await stub.CreateOperation(request)
+                assert refused.value.code() == grpc.StatusCode.UNAVAILABLE
+                assert "disk I/O error" in (refused.value.details() or "")
+                await asyncio.wait_for(app.health.writable(), 10)
+                assert ups == [False, True]  # down, then up again once the probe wrote
+                created = await stub.CreateOperation(request)
+                assert created.name
+
+    asyncio.run(main())
