@@ -1,11 +1,14 @@
 """StartOperation / GetOperation latency over gRPC with 50 concurrent clients.
 
-    python -m bench.commands [--clients 50] [--gets 40]
+    python -m bench.commands [--clients 50] [--rounds 20] [--gets 2]
 
-The executive runs as its own process (`executive serve`) on a fresh log; each client creates
-its own operation (max-operations = clients), starts it (timed), then polls GetOperation
-(timed). The baseline is the gRPC health Check on the same server in the same run, so the
-figures read as a ratio to the cheapest possible call on this machine.
+The executive runs as its own process (`executive serve`) on a fresh log; each client, in
+each of `--rounds` rounds, creates its own operation (max-operations = clients), starts it
+(timed), reads it with GetOperation `--gets` times (timed, each next to a health Check), waits
+for it to end and deletes it: 50 clients x 20 rounds give 1,000 starts and 2,000 reads, so
+each p99 rests on at least 1,000 samples. The baseline is the gRPC health Check on the same
+server in the same run, so the figures read as a ratio to the cheapest possible call on this
+machine.
 """
 
 from __future__ import annotations
@@ -39,22 +42,33 @@ TREE = text_format.Parse(
 
 
 async def _client(
-    address: str, gets: int, starts: list[float], reads: list[float], health: list[float]
+    address: str,
+    rounds: int,
+    gets: int,
+    starts: list[float],
+    reads: list[float],
+    health: list[float],
 ) -> None:
     async with grpc.aio.insecure_channel(address) as channel:
         stub = pb_grpc.ExecutiveServiceStub(channel)
         checker = health_pb2_grpc.HealthStub(channel)
-        op = await stub.CreateOperation(pb.CreateOperationRequest(behavior_tree=TREE))
-        t0 = time.perf_counter()
-        await stub.StartOperation(pb.StartOperationRequest(name=op.name))
-        starts.append(time.perf_counter() - t0)
-        for _ in range(gets):
+        for _ in range(rounds):
+            op = await stub.CreateOperation(pb.CreateOperationRequest(behavior_tree=TREE))
             t0 = time.perf_counter()
-            await stub.GetOperation(operations_pb2.GetOperationRequest(name=op.name))
-            reads.append(time.perf_counter() - t0)
-            t0 = time.perf_counter()
-            await checker.Check(health_pb2.HealthCheckRequest())
-            health.append(time.perf_counter() - t0)
+            await stub.StartOperation(pb.StartOperationRequest(name=op.name))
+            starts.append(time.perf_counter() - t0)
+            for _ in range(gets):
+                t0 = time.perf_counter()
+                await stub.GetOperation(operations_pb2.GetOperationRequest(name=op.name))
+                reads.append(time.perf_counter() - t0)
+                t0 = time.perf_counter()
+                await checker.Check(health_pb2.HealthCheckRequest())
+                health.append(time.perf_counter() - t0)
+            wait = operations_pb2.WaitOperationRequest(name=op.name)
+            wait.timeout.FromSeconds(30)
+            while not (await stub.WaitOperation(wait)).done:
+                pass
+            await stub.DeleteOperation(operations_pb2.DeleteOperationRequest(name=op.name))
 
 
 def _pct(values: list[float], q: float) -> float:
@@ -65,7 +79,8 @@ def _pct(values: list[float], q: float) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--clients", type=int, default=50)
-    parser.add_argument("--gets", type=int, default=40)
+    parser.add_argument("--rounds", type=int, default=20)
+    parser.add_argument("--gets", type=int, default=2, help="reads per round")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         server = ServeProcess(Path(tmp) / "b.db", max_operations=args.clients)
@@ -78,7 +93,7 @@ def main() -> None:
             async def everyone() -> None:
                 await asyncio.gather(
                     *(
-                        _client(address, args.gets, starts, reads, health)
+                        _client(address, args.rounds, args.gets, starts, reads, health)
                         for _ in range(args.clients)
                     )
                 )
