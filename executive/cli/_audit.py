@@ -100,8 +100,12 @@ class ServerLog:
                 if not follow:
                     return
             except grpc.RpcError as exc:
-                # A server that stops (or is gone) ends its live streams with UNAVAILABLE.
-                if not follow or exc.code() != grpc.StatusCode.UNAVAILABLE:  # type: ignore[attr-defined]
+                # A server that stops (or is gone) ends its live streams with UNAVAILABLE; a
+                # reconnection that reaches it while it is still stopping may instead be
+                # cancelled when its grace runs out (CANCELLED: this client cancels only on
+                # its way out). Either way the server is going: follow its successor.
+                going = (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.CANCELLED)
+                if not follow or exc.code() not in going:  # type: ignore[attr-defined]
                     raise
             finally:
                 call.cancel()
