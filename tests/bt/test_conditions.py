@@ -14,7 +14,7 @@ from tests.bt.harness import (
     op_state,
     run,
 )
-from tests.conftest import Cell, fail, log, wait
+from tests.conftest import fail, log, wait
 from tests.trees import (
     ExtendedStatus,
     branch,
@@ -145,7 +145,6 @@ F, A, E = "FINISHED", "ACCEPTED", "ERROR"
     ],
 )
 def test_compound_condition(
-    cell: Cell,
     kind: str,
     parts: list[str],
     expected: bool,

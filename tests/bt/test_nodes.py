@@ -9,17 +9,20 @@ through the real server are in test_nodes_end_to_end.py; conditions are in test_
 from __future__ import annotations
 
 import pytest
+from executive_pb.executive.v1 import events_pb2 as ev
 from google.protobuf import wrappers_pb2
 
 from tests.bt.harness import (
+    Phase,
     blackboard,
     blackboard_value,
+    drive,
     error_status,
     op_state,
     result,
     run,
 )
-from tests.conftest import Cell, fail, log, task, wait
+from tests.conftest import fail, log, task, wait
 from tests.trees import (
     BehaviorTree,
     ExtendedStatus,
@@ -193,9 +196,7 @@ def test_selector_fails_when_no_condition_holds() -> None:
     assert status.related_to.behavior_tree_node.node_id == node(md, "pick").id
 
 
-def test_selector_deprecated_children_are_guarded_by_their_decorator_conditions(
-    cell: Cell,
-) -> None:
+def test_selector_deprecated_children_are_guarded_by_their_decorator_conditions() -> None:
     guarded = [
         decorate(noop("a"), f"condition {{ {cel('false')} }}"),
         decorate(log("b", name="b", into="took"), f"condition {{ {cel('true')} }}"),
@@ -940,3 +941,60 @@ def test_on_failure_without_extended_status_writes_the_propagated_status() -> No
     assert why.title == "gripper jammed"
     assert (why.status_code.component, why.status_code.code) == ("executive.skills", 1)
     assert error_status(op).title == "gripper jammed"
+
+
+# --- suspensions: step-wise, breakpoints, disabled nodes (over gRPC: test_operator_controls) ---
+
+
+def stops(tree_text: str, **options: object) -> list[str]:
+    """The names of the nodes the run suspended at, in order, then its outcome."""
+    done = drive(tree_text, **options)  # type: ignore[arg-type]
+    names = [done.index.info((s.tree_id, s.node_id)).node.name for s in done.suspensions]
+    return [*names, done.outcome.value]
+
+
+def test_step_wise_suspends_after_each_node_that_finishes() -> None:
+    assert stops(root(seq(noop("a"), noop("b"), name="s")), step_wise=True) == [
+        "a",
+        "b",
+        "SUCCEEDED",
+    ]
+    assert stops(root(loop(noop("body"), max_times=3)), step_wise=True) == [
+        "body",
+        "body",
+        "body",
+        "SUCCEEDED",
+    ]
+    attempt = seq(
+        data("k", "n", name="d"),
+        branch(cel("n < 1"), fail("first try", name="f"), None),
+        name="att",
+    )
+    assert stops(root(retry(attempt, max_tries=3)), step_wise=True) == [
+        *("d", "f", "br", "att"),
+        *("d", "br", "att"),
+        "SUCCEEDED",
+    ]
+
+
+def test_breakpoints_suspend_before_and_after_their_node() -> None:
+    before = decorate(data("k", "1", name="d"), "breakpoint: BEFORE")
+    after = decorate(seq(noop("b1"), noop("b2"), name="inner"), "breakpoint: AFTER")
+    assert stops(root(seq(noop("a"), before, after, noop("c"), name="s"))) == [
+        "d",
+        "inner",
+        "SUCCEEDED",
+    ]
+    check = decorate(noop("probe"), "breakpoint: BEFORE")
+    in_condition = branch(f"behavior_tree {{ root {check} }}", noop("then"), None)
+    assert stops(root(in_condition)) == ["probe", "SUCCEEDED"]
+
+
+def test_disabled_nodes_start_no_skill() -> None:
+    off = decorate(fail("must not run", name="off"), "execution_settings { mode: DISABLED }")
+    in_fallback = decorate(noop("skipped"), "execution_settings { mode: DISABLED }")
+    done = drive(root(seq(off, fallback((None, in_fallback), (None, noop("next"))), name="s")))
+    assert done.outcome is Phase.SUCCEEDED
+    assert states(done.md)["off"] == "SUCCEEDED" and states(done.md)["skipped"] == "FAILED"
+    started = [e for e in done.events if isinstance(e, ev.SkillCallStarted)]
+    assert [done.index.info((e.tree_id, e.node_id)).node.name for e in started] == ["next"]
