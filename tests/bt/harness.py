@@ -177,6 +177,7 @@ def drive(
     cancel_at: int | None = None,
     step_wise: bool = False,
     max_steps: int = 10_000,
+    after_step: Callable[[TreeIndex, TreeState, list[Message]], None] | None = None,
 ) -> Run:
     """Run `tree` (text format or message) to its end; see the module docstring.
 
@@ -184,6 +185,8 @@ def drive(
         script: answers each started call; a mapping answers by node name.
         cancel_at: the step at which the run is canceled (CancelOperation), if any.
         step_wise: suspend whenever a node finishes (each suspension is resumed at once).
+        after_step: called after every step with the index, the live state and that step's
+            events.
     """
     loaded = load(tree)
     index = TreeIndex(loaded)
@@ -195,7 +198,10 @@ def drive(
         if driver.phase in (Phase.SUCCEEDED, Phase.FAILED, Phase.CANCELED):
             return Run(loaded, index, driver.state, driver.events, driver.phase,
                        driver.suspensions, step)  # fmt: skip
+        first = len(driver.events)
         driver.step()
+        if after_step is not None:
+            after_step(index, driver.state, driver.events[first:])
     raise Stuck(f"the tree did not finish in {max_steps} steps")
 
 

@@ -2,7 +2,7 @@
 
 For every tree (tests/bt/random_trees.py), run by the harness with or without a cancellation
 and in normal or step-wise mode: folding the emitted events into a fresh TreeState gives the
-engine's state; the same tree gives the same events; and every
+engine's state after every step; the same tree gives the same events; and every
 node transition is one of `bt.state.NODE_TRANSITIONS`, from the state the node was in.
 
 `ENGINE_EXAMPLES` (default 1000) sets the number of trees per property;
@@ -15,6 +15,7 @@ import dataclasses
 import os
 
 from executive_pb.executive.v1 import events_pb2 as ev
+from google.protobuf.message import Message
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -73,8 +74,17 @@ def test_random_trees_fold_repeat_and_move_legally(
     case: tuple[BehaviorTree, int | None, bool],
 ) -> None:
     tree, cancel_at, step_wise = case
-    run = drive(tree, cancel_at=cancel_at, step_wise=step_wise)
-    # The fold of the events is the engine's state.
+    folded: list[TreeState] = []
+
+    def fold_step(index: TreeIndex, live: TreeState, events: list[Message]) -> None:
+        if not folded:
+            folded.append(TreeState.initial(index))
+        for event in events:
+            apply(folded[0], index, event)
+        assert comparable(folded[0]) == comparable(live)
+
+    run = drive(tree, cancel_at=cancel_at, step_wise=step_wise, after_step=fold_step)
+    # The fold of the events is the engine's state, after every step and at the end.
     assert comparable(fold(run)) == comparable(run.state)
     # The same inputs give the same events.
     again = drive(tree, cancel_at=cancel_at, step_wise=step_wise)
@@ -87,6 +97,10 @@ def test_random_trees_fold_repeat_and_move_legally(
     else:
         assert root == NodeState.State.Value(run.outcome.value)
     assert not run.state.calls_in_flight()
+    moved = run.transitions()
+    assert all(
+        rt.state == NodeState.ACCEPTED for key, rt in run.state.nodes.items() if key not in moved
+    )
 
 
 def test_cancel_before_a_tree_condition_started_ends_canceled() -> None:
