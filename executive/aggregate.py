@@ -29,6 +29,9 @@ from bt.model import TreeIndex
 from bt.state import ENGINE_EVENT_TYPES, TERMINAL_NODE_STATES, TreeState, apply
 from executive import lifecycle
 from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
+from executive.streams import stream_name
+
+__all__ = ["OperationState", "evolve", "fold", "fold_lifecycle", "stream_name", "transition"]
 
 S = run_metadata_pb2.RunMetadata.State
 BehaviorTree = behavior_tree_pb2.BehaviorTree
@@ -45,10 +48,6 @@ _SUSPENSION = frozenset({S.SUSPENDING, S.SUSPENDED})
 NodeState = BehaviorTree.Node.State
 NOT_YET_RUN = (NodeState.SELECTED, NodeState.ACCEPTED, NodeState.EVALUATING_CONDITION)
 SUSPENSION_CODE = 1  # executive status code of the notice in RunMetadata.diagnostics
-
-
-def stream_name(operation: str) -> str:
-    return f"operation-{operation}"
 
 
 @dataclass
@@ -80,6 +79,8 @@ class OperationState:
     # The cell may not be in the state the log ends with (after a restart or in a fork): the
     # next resume puts it back to `world_checkpoint` first.
     world_stale: bool = False
+    # The world was loaded for this start (the START checkpoint is in the log).
+    world_prepared: bool = False
     history: list[int] = field(default_factory=list)  # every state the stream recorded
 
     @property
@@ -114,6 +115,7 @@ def _named(s: OperationState, e: ev.OperationCreated) -> None:
 def _started(s: OperationState, e: ev.OperationStarted) -> None:
     s.started = _copy(e)
     s.execution_mode = e.execution_mode or ExecutionMode.EXECUTION_MODE_NORMAL
+    s.world_prepared = False
 
 
 def _state_changed(s: OperationState, e: ev.OperationStateChanged) -> None:
@@ -173,6 +175,10 @@ def _resumed(s: OperationState, e: ev.OperationResumed) -> None:
         s.run.step_over = (e.step_over_tree_id, e.step_over_node_id)
 
 
+def _call_retried(s: OperationState, e: ev.SkillCallRetried) -> None:
+    s.run.calls[e.call_id].attempt = e.attempt
+
+
 def _decorators_changed(s: OperationState, e: ev.NodeDecoratorsChanged) -> None:
     assert s.index is not None
     s.index.info((e.tree_id, e.node_id)).node.decorators.CopyFrom(e.decorators)
@@ -196,6 +202,8 @@ def _recovered(s: OperationState, e: ev.OperationRecovered) -> None:
 
 def _world_checkpointed(s: OperationState, e: ev.WorldCheckpointed) -> None:
     s.world_checkpoint = e
+    if e.reason == ev.WorldCheckpointed.REASON_START:
+        s.world_prepared = True
     # Only a restore makes the cell match the log again (a fork's copied history has START).
     if e.reason == ev.WorldCheckpointed.REASON_RESTORED:
         s.world_stale = False
@@ -222,6 +230,7 @@ def _reset_outcome(s: OperationState, e: ev.OperationReset) -> None:
     s.execution_mode = ExecutionMode.EXECUTION_MODE_UNSPECIFIED
     s.world_checkpoint = None
     s.world_stale = False
+    s.world_prepared = False
 
 
 def _deleted(s: OperationState, e: ev.OperationDeleted) -> None:
@@ -235,6 +244,7 @@ _EVOLVERS = {
     ev.OperationResumed: _resumed,
     ev.OperationReset: _reset,
     ev.OperationRecovered: _recovered,
+    ev.SkillCallRetried: _call_retried,
     ev.WorldCheckpointed: _world_checkpointed,
     audit_pb2.OperationForked: _forked,
     ev.NodeDecoratorsChanged: _decorators_changed,
@@ -247,16 +257,17 @@ def _engine_event(s: OperationState, event: Message) -> None:
     apply(s.run, s.index, event)
 
 
-def _engine_event_observed(s: OperationState, event: Message) -> None:
+def _engine_suspend_requested(s: OperationState, event: ev.SuspendRequested) -> None:
     _engine_event(s, event)
-    observe(s, event)
+    _suspend_requested(s, event)  # the one engine event with an operation-level effect
 
 
 # One lookup per event (a fold of a large log is mostly this dispatch): engine events are
-# applied to the tree state, and those `observe` knows observed too.
+# applied to the tree state. The live run folds its steps through here too (the engine is
+# given `evolve` as its fold), so a new event is handled in one place.
 _HANDLERS = {
     **dict.fromkeys(ENGINE_EVENT_TYPES, _engine_event),
-    ev.SuspendRequested: _engine_event_observed,
+    ev.SuspendRequested: _engine_suspend_requested,
     **_EVOLVERS,
 }
 assert len(_HANDLERS) == len(ENGINE_EVENT_TYPES) + len(_EVOLVERS)
@@ -268,14 +279,6 @@ def evolve(s: OperationState, event: Message) -> None:
     if handler is not None:
         handler(s, event)  # type: ignore[operator]
     # CommandRecorded changes no state: it is the audit trail.
-
-
-def observe(s: OperationState, event: Message) -> None:
-    """The operation-level effect of an engine event whose tree-state effect is applied (the
-    engine applies its own events as it decides them; see Operation._step). Only
-    SuspendRequested has one (`_HANDLERS` relies on it)."""
-    if isinstance(event, ev.SuspendRequested):
-        _suspend_requested(s, event)
 
 
 def fold(events: list[Message]) -> OperationState:
@@ -451,9 +454,27 @@ def decide_resume(
             resumed.step_over_tree_id, resumed.step_over_node_id = last
     return [
         resumed,
+        *retry_events(s, at),
         *resume_events(s.run, at),
         transition(s, S.RUNNING, at, reason="ResumeOperation"),
     ]
+
+
+def retry_events(s: OperationState, at: timestamp_pb2.Timestamp) -> list[ev.SkillCallRetried]:
+    """The re-runs a resume decides: while SUSPENDED no skill runs (a suspension waits for
+    running skills), so a call the log shows in flight then was interrupted (a restart, or a
+    fork taken mid-call) and nothing runs it: it runs again, at least once in all."""
+    out = []
+    for call in s.run.calls_in_flight():
+        why = (
+            "interrupted by a restart of the executive"
+            if call.call_id in s.orphaned_calls
+            else "in flight at the moment the run was forked"
+        )
+        out.append(
+            ev.SkillCallRetried(call_id=call.call_id, attempt=call.attempt + 1, reason=why, at=at)
+        )
+    return out
 
 
 def _step_outside_step_wise(s: OperationState, mode: int) -> None:
@@ -467,13 +488,13 @@ def _step_outside_step_wise(s: OperationState, mode: int) -> None:
 def decide_cancel(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Message]:
     require(s, "CancelOperation")
     before = resume_events(s.run, at) if s.state == S.SUSPENDED else []
-    # Calls interrupted by a restart have no skill running to stop: they end canceled here.
+    # While SUSPENDED a call in flight has no skill running to stop (a restart or a fork
+    # interrupted it; see `retry_events`): it ends canceled here.
     orphans = [
         ev.SkillCallFinished(
             call_id=c.call_id, outcome=ev.SkillCallFinished.OUTCOME_CANCELED, at=at
         )
-        for c in s.run.calls_in_flight()
-        if c.call_id in s.orphaned_calls
+        for c in (s.run.calls_in_flight() if s.state == S.SUSPENDED else ())
     ]
     return [*before, *orphans, transition(s, S.CANCELING, at, reason="CancelOperation")]
 

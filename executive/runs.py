@@ -16,15 +16,15 @@ from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import run_metadata_pb2
 from google.protobuf import timestamp_pb2
 
+from bt.values import timestamp_problem
 from eventstore import Recorder, StoredEvent
 from executive import codec
-from executive.aggregate import stream_name
 from executive.errors import InvalidRequestError
 from executive.lifecycle import TERMINAL
+from executive.streams import OPERATION_PREFIX
 
 S = run_metadata_pb2.RunMetadata.State
 Run = audit_pb2.Run
-OPERATION_PREFIX = stream_name("")
 DEFAULT_PAGE_SIZE = 50
 MAX_PAGE_SIZE = 500
 CREATING_COMMANDS = frozenset({"CreateOperation", "ForkRun"})
@@ -96,6 +96,10 @@ def _check(request: audit_pb2.ListRunsRequest) -> None:
             raise InvalidRequestError(f"states: {state} is not a RunMetadata.State")
     if request.page_size < 0:
         raise InvalidRequestError(f"page_size must be >= 0, not {request.page_size}")
+    for bound in ("since", "until"):
+        problem = timestamp_problem(getattr(request, bound))
+        if problem:
+            raise InvalidRequestError(f"{bound}: not a valid Timestamp: {problem}")
     if (
         request.HasField("since")
         and request.HasField("until")

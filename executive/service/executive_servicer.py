@@ -14,9 +14,10 @@ from executive_pb.intrinsic.executive import executive_service_pb2_grpc as pb_gr
 from google.longrunning import operations_pb2
 from google.protobuf import empty_pb2
 
+from bt.values import duration_problem
 from executive import aggregate, controls, views
 from executive.application import Executive
-from executive.errors import InvalidRequestError, PreconditionError
+from executive.errors import InvalidRequestError
 from executive.lifecycle import TERMINAL
 from executive.operation import Operation
 from executive.service.actor import actor_of
@@ -42,20 +43,7 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
     async def CreateOperation(
         self, request: pb.CreateOperationRequest, context: grpc.aio.ServicerContext
     ) -> operations_pb2.Operation:
-        actor = actor_of(context)
-        kind = request.WhichOneof("runnable_type")
-        if kind != "behavior_tree":
-            error = (
-                PreconditionError(
-                    "process_id: process assets are not supported by this "
-                    "executive; upload the behavior_tree instead"
-                )
-                if kind == "process_id"
-                else InvalidRequestError("runnable_type: set behavior_tree")
-            )
-            await self.app.record_rejection(actor.record("CreateOperation", request), error)
-            raise error
-        return await _op(await self.app.create(request.behavior_tree, actor, request))
+        return await _op(await self.app.create_operation(request, actor_of(context)))
 
     @translate_errors
     async def ListOperations(
@@ -118,11 +106,11 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
         self, request: operations_pb2.WaitOperationRequest, context: grpc.aio.ServicerContext
     ) -> operations_pb2.Operation:
         op = self.app.get(request.name)
-        timeout = (
-            request.timeout.ToTimedelta().total_seconds()
-            if request.HasField("timeout")
-            else DEFAULT_WAIT_S
-        )
+        timeout = DEFAULT_WAIT_S
+        if request.HasField("timeout"):
+            if problem := duration_problem(request.timeout):
+                raise InvalidRequestError(f"timeout: not a valid Duration: {problem}")
+            timeout = request.timeout.ToTimedelta().total_seconds()
         remaining = context.time_remaining()
         if remaining is not None:
             timeout = min(timeout, max(remaining - DEADLINE_MARGIN_S, 0.0))
@@ -150,7 +138,6 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
             actor_of(context),
             lambda s, now: aggregate.decide_resume(s, request, now),
         )
-        op.resume_interrupted_calls()
         return await _op(op)
 
     @translate_errors
