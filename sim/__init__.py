@@ -8,6 +8,7 @@ __all__ = [
     "planning",
     "scene",
     "snapshot",
+    "state",
     "station",
     "trajectory",
     "view",
