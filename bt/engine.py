@@ -30,7 +30,7 @@ from google.protobuf import any_pb2, descriptor_pool, timestamp_pb2
 from google.protobuf.message import Message
 
 from bt import status as st
-from bt.cel import CelError, compile_expression
+from bt.cel import CelError, compile_condition, compile_expression
 from bt.model import NodeInfo, NodeKey, TreeIndex
 from bt.paths import PathError, apply_assignments
 from bt.state import (
@@ -719,7 +719,7 @@ class Engine:
             result = self._status_matches(cond.status_match)
         else:
             try:
-                program = compile_expression(cond.blackboard.cel_expression)
+                program = compile_condition(cond.blackboard)
                 result = program.evaluate_bool(self._variables())
             except CelError as exc:
                 self._condition_finished(ckey, error=str(exc))

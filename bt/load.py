@@ -13,7 +13,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Protocol
 
-from bt.cel import CelError, compile_expression
+from bt.cel import CelError, compile_condition, compile_expression
 from bt.model import BehaviorTree, Condition, Node, node_kind, own_conditions, slot_children
 from bt.paths import PathError, parse_path
 
@@ -232,13 +232,12 @@ class _Loader:
                 f"condition {path} has no condition_type", tree_id=tree_id, node_id=node_id
             )
         if kind == "blackboard":
-            if cond.blackboard.WhichOneof("expression_type") is None:
+            try:
+                compile_condition(cond.blackboard)
+            except CelError as exc:
                 raise TreeValidationError(
-                    f"condition {path} has no cel_expression (parsed CEL trees are not supported)",
-                    tree_id=tree_id,
-                    node_id=node_id,
-                )
-            self.cel(cond.blackboard.cel_expression, tree_id, node_id, path)
+                    f"condition {path}: {exc}", tree_id=tree_id, node_id=node_id
+                ) from exc
         elif kind in _SUB_CONDITIONS:
             for i, part in enumerate(getattr(cond, kind).conditions):
                 self.condition(part, tree_id, node_id, f"{path}.{kind}[{i}]")

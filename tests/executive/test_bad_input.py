@@ -51,7 +51,7 @@ BAD_TREES = {
     "loop without do": ('tree_id: "t" root { id: 5 loop { max_times: 2 } }', "needs a `do`"),
     "expression unset": (
         'tree_id: "t" root { id: 6 branch { if { blackboard { } } then ' + NOOP + " } }",
-        "no cel_expression",
+        "neither cel_expression nor cel_expression_proto",
     ),
     "selector with both forms": (
         'tree_id: "t" root { id: 8 selector { children '
