@@ -13,6 +13,8 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Protocol
 
+from google.protobuf.unknown_fields import UnknownFieldSet
+
 from bt.cel import CelError, compile_condition, compile_expression
 from bt.model import BehaviorTree, Condition, Node, node_kind, own_conditions, slot_children
 from bt.paths import PathError, parse_path
@@ -21,6 +23,7 @@ TREE_ID_PATTERN = re.compile(r"[a-zA-Z0-9][a-zA-Z0-9_-]*")
 MAX_NODES = 10_000
 
 _SUB_CONDITIONS = ("all_of", "any_of")
+_EXECUTE_CODE = 5  # TaskNode.execute_code, left out of the contract: we never run sent code
 
 
 class SkillSignatures(Protocol):
@@ -194,12 +197,15 @@ class _Loader:
             raise self._error(
                 "called_tree_state is output only and may not be uploaded", tree_id, node
             )
-        if task.WhichOneof("task_type") is None:
+        if any(f.field_number == _EXECUTE_CODE for f in UnknownFieldSet(task)):
             raise self._error(
-                "a task node needs call_behavior (code execution, field 5, is not supported)",
+                "code execution (TaskNode.execute_code) is not supported by this executive; "
+                "call a skill instead",
                 tree_id,
                 node,
             )
+        if task.WhichOneof("task_type") is None:
+            raise self._error("the task node has no task (call_behavior)", tree_id, node)
         call = task.call_behavior
         call.ClearField("resources_current")
         wanted = self.skills.parameter_type(call.skill_id)
