@@ -38,6 +38,7 @@ from executive.lifecycle import TERMINAL
 from executive.operation import AT_REST_STREAM, Decide, Operation, at_rest_summary, record_at_rest
 from executive.recovery import RecoveryPolicy
 from executive.snapshots import SnapshotBook
+from executive.world_ids import WORLD_IDS
 from skills import SkillRegistry
 
 if TYPE_CHECKING:
@@ -345,6 +346,8 @@ class Executive:
         return await self.command(name, "StartOperation", request, actor, decide)
 
     def _check_scene(self, scene_id: str) -> None:
+        if scene_id in WORLD_IDS:  # without a simulated cell they change nothing
+            return
         if scene_id and (self.world is None or not self.world.has_scene(scene_id)):
             known = ", ".join(self.world.scene_names()) if self.world else "none: no simulation"
             raise InvalidRequestError(f"scene_id: no scene {scene_id!r} (known: {known})")

@@ -12,7 +12,8 @@ from pathlib import Path
 from executive_pb.executive.v1 import sim_pb2
 from pydrake.math import RollPitchYaw
 
-from sim.scene import SCENES_DIR, Scene, list_scenes, load_scene, save_scene
+from executive.world_ids import INIT_WORLD, WORLD, WORLD_IDS
+from sim.scene import SCENES_DIR, Scene, SceneError, list_scenes, load_scene, save_scene
 from sim.snapshot import pose_to_proto
 from sim.station import Mode
 from sim.world import World
@@ -54,18 +55,22 @@ class WorldHost:
         return self._world is not None
 
     def has_scene(self, name: str) -> bool:
-        return (self._scenes_dir / f"{name}.yaml").exists()
+        return name not in WORLD_IDS and (self._scenes_dir / f"{name}.yaml").exists()
 
     def scene_names(self) -> list[str]:
         return sorted(path.stem for path in self._scenes_dir.glob("*.yaml"))
 
     def prepare(self, scene_id: str, simulation_mode: int) -> World:
-        """The world for a run that starts now: scene `scene_id` freshly loaded, or (no scene)
-        the world as the last run left it, carried over into the StartOperation
-        `simulation_mode` if that differs."""
+        """The world for a run that starts now: scene `scene_id` freshly loaded, the scene the
+        world was loaded from reloaded (`init_world`), or (no scene, `world`) the world as the
+        last run left it, carried over into the StartOperation `simulation_mode` if that
+        differs."""
         mode = mode_for(simulation_mode)
         with self._lock:
-            if scene_id:
+            if scene_id == INIT_WORLD:
+                self._mode = mode
+                self._world = self._build(mode)
+            elif scene_id and scene_id != WORLD:
                 self._scene, self._mode = scene_id, mode
                 self._world = self._build(mode)
             elif self._world is None or self._world.mode != mode:
@@ -155,6 +160,8 @@ class WorldHost:
         return [scene_info(scene) for scene in list_scenes(self._scenes_dir)]
 
     def save_scene(self, name: str, *, overwrite: bool = False) -> tuple[sim_pb2.SceneInfo, Path]:
-        """Save the world as it is now as scene `name`."""
+        """Save the world as it is now as scene `name` (never a world id)."""
+        if name in WORLD_IDS:
+            raise SceneError(f"scene name {name!r} is a world id of StartOperation; choose another")
         scene = self.current().current_scene(name)
         return scene_info(scene), save_scene(scene, self._scenes_dir, overwrite=overwrite)
