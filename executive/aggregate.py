@@ -29,6 +29,7 @@ from bt.model import TreeIndex
 from bt.state import ENGINE_EVENT_TYPES, TERMINAL_NODE_STATES, TreeState, apply
 from executive import lifecycle
 from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
+from executive.log_context import new_id
 
 S = run_metadata_pb2.RunMetadata.State
 BehaviorTree = behavior_tree_pb2.BehaviorTree
@@ -62,6 +63,7 @@ class OperationState:
     run: TreeState = field(default_factory=TreeState)
     state: int = S.UNSPECIFIED
     started: ev.OperationStarted | None = None
+    plan_id: int = 0  # the current run's log context id (§5.24), 0 before a start
     diagnostics: ExtendedStatus | None = None
     error: ExtendedStatus | None = None
     error_code: int = 0
@@ -113,6 +115,7 @@ def _named(s: OperationState, e: ev.OperationCreated) -> None:
 
 def _started(s: OperationState, e: ev.OperationStarted) -> None:
     s.started = _copy(e)
+    _plan_started(s, e)
     s.execution_mode = e.execution_mode or ExecutionMode.EXECUTION_MODE_NORMAL
 
 
@@ -211,8 +214,13 @@ def _reset(s: OperationState, e: ev.OperationReset) -> None:
     _reset_outcome(s, e)
 
 
+def _plan_started(s: OperationState, e: ev.OperationStarted) -> None:
+    s.plan_id = e.plan_id
+
+
 def _reset_outcome(s: OperationState, e: ev.OperationReset) -> None:
     s.started = None
+    s.plan_id = 0
     s.error = None
     s.error_code = 0
     s.result = None
@@ -292,6 +300,7 @@ def fold(events: list[Message]) -> OperationState:
 # LIFECYCLE_FIELDS (tests/executive/test_start_up.py checks it on recorded streams).
 _LIFECYCLE_EVOLVERS = {
     ev.OperationCreated: _named,
+    ev.OperationStarted: _plan_started,
     ev.OperationStateChanged: _state_changed,
     ev.OperationReset: _reset_outcome,
     ev.OperationDeleted: _deleted,
@@ -299,6 +308,7 @@ _LIFECYCLE_EVOLVERS = {
 LIFECYCLE_EVENT_TYPES = frozenset(cls.DESCRIPTOR.name for cls in _LIFECYCLE_EVOLVERS)
 LIFECYCLE_FIELDS = (
     "name",
+    "plan_id",
     "state",
     "history",
     "error",
@@ -361,6 +371,7 @@ def decide_start(
         simulation_mode=req.simulation_mode or SimulationMode.SIMULATION_MODE_REALITY,
         scene_id=req.scene_id,
         at=at,
+        plan_id=new_id(),
     )
     started.tracing_info.skill_trace_handling = req.skill_trace_handling
     started.resources.update(req.resources)

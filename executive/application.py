@@ -25,7 +25,7 @@ from google.protobuf.message import Message
 
 from bt.load import TreeValidationError, load_tree
 from eventstore import ANY_VERSION, NO_STREAM, Recorder
-from executive import aggregate, codec
+from executive import aggregate, codec, log_context
 from executive.aggregate import OperationState, fold, stream_name
 from executive.errors import (
     ExecutiveError,
@@ -125,6 +125,7 @@ class Executive:
         lifecycle events alone (`aggregate.fold_lifecycle`, exact in what operations are
         listed by), and folded on first need. Operations are in the order of their names.
         """
+        log_context.begin_session()  # §5.24: a new session id at each start
         closed = {
             event.stream
             for event in map(codec.decode, await self.store.read_stream(CLOSED_STREAM))

@@ -100,6 +100,7 @@ class Operation:
             error=summary.error if summary.HasField("error") else None,
             error_code=summary.error_code,
             result=summary.result if summary.has_result else None,
+            plan_id=summary.plan_id,
         )
         op = cls(state, **parts)  # type: ignore[arg-type]
         op._folded = False
@@ -574,6 +575,7 @@ def at_rest_summary(
         metadata=run_metadata(s) if metadata is None else metadata,
         error_code=s.error_code,
         has_result=s.result is not None,
+        plan_id=s.plan_id,
     )
     if s.error is not None:
         summary.error.CopyFrom(s.error)

@@ -7,6 +7,7 @@ from collections.abc import Callable
 
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import blackboard_service_pb2 as bb
+from executive_pb.intrinsic.status import extended_status_pb2
 from google.protobuf import timestamp_pb2
 
 from eventstore import ANY_VERSION, Recorder
@@ -15,6 +16,22 @@ from executive.errors import OperationNotFoundError
 
 SNAPSHOT_STREAM = "blackboard-snapshots"
 MAX_PAGE = 200
+# The code upstream's client takes (with severity INFO) for "snapshot restored, nothing to
+# report" (wire contract §5.20); we use it for nothing else.
+RESTORED = 80114
+DIAGNOSTICS_COMPONENT = "executive.blackboard"
+
+
+def restored_diagnostics(count: int, handle: str) -> extended_status_pb2.ExtendedStatus:
+    """LoadBlackboardSnapshot's diagnostics when every value was restored (MERGE always
+    restores all of them: a snapshot holds values only, and each overwrites its key)."""
+    status = extended_status_pb2.ExtendedStatus(
+        title="Snapshot restored", severity=extended_status_pb2.ExtendedStatus.INFO
+    )
+    status.status_code.component = DIAGNOSTICS_COMPONENT
+    status.status_code.code = RESTORED
+    status.user_report.message = f"loaded {count} value(s) from snapshot {handle}"
+    return status
 
 
 class SnapshotNotFoundError(OperationNotFoundError):

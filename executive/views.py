@@ -10,12 +10,14 @@ from executive_pb.intrinsic.executive import (
 )
 from executive_pb.intrinsic.status import extended_status_pb2
 from google.longrunning import operations_pb2
-from google.protobuf import any_pb2, field_mask_pb2
+from google.protobuf import field_mask_pb2
 from google.rpc import code_pb2, status_pb2
 
 from bt.render import render_tree
+from executive import log_context
 from executive.aggregate import OperationState
-from executive.errors import InvalidRequestError
+from executive.error_reports import error_reports
+from executive.errors import COMPONENT, InvalidRequestError
 from executive.lifecycle import TERMINAL
 
 S = run_metadata_pb2.RunMetadata.State
@@ -70,18 +72,34 @@ def _add_notice(md: RunMetadata, notice: extended_status_pb2.ExtendedStatus) -> 
         md.diagnostics.CopyFrom(notice)
 
 
-def operation(s: OperationState, metadata: RunMetadata | None) -> operations_pb2.Operation:
-    """The long-running Operation; `metadata` None leaves `Operation.metadata` unset."""
+def operation(
+    s: OperationState,
+    metadata: RunMetadata | None,
+    *,
+    session_id: int = 0,
+    served_metadata: bool = False,
+) -> operations_pb2.Operation:
+    """The long-running Operation; `metadata` None leaves `Operation.metadata` unset.
+
+    With `session_id` (what the service returns) our statuses in the error carry the log
+    context (§5.24), and so does the metadata unless it is `served_metadata` already (from
+    :func:`served_metadata`, perhaps masked). The logged views leave it out.
+    """
+    ctx = log_context.context_of(s, session_id) if session_id else None
     op = operations_pb2.Operation(name=s.name, done=s.state in TERMINAL)
     if metadata is not None:
+        if ctx is not None and not served_metadata and metadata.HasField("diagnostics"):
+            metadata = log_context.with_context(metadata, ctx)
         op.metadata.Pack(metadata)
+        if ctx is not None and not served_metadata and not metadata.HasField("log_context"):
+            op.metadata.value += log_context.context_bytes(ctx)
     if s.state == S.SUCCEEDED:
         response = run_response_pb2.RunResponse()
         if s.result is not None:
             response.result.CopyFrom(s.result)
         op.response.Pack(response)
     elif s.state == S.FAILED:
-        op.error.CopyFrom(failure_status(s))
+        op.error.CopyFrom(failure_status(s, ctx))
     elif s.state == S.CANCELED:
         op.error.CopyFrom(
             status_pb2.Status(code=code_pb2.CANCELLED, message=f"operation {s.name} was canceled")
@@ -89,15 +107,34 @@ def operation(s: OperationState, metadata: RunMetadata | None) -> operations_pb2
     return op
 
 
-def failure_status(s: OperationState) -> status_pb2.Status:
+def failure_status(s: OperationState, ctx: log_context.Context | None = None) -> status_pb2.Status:
+    """A FAILED operation's `error`: the ExtendedStatus, then one ErrorReports (§5.22)."""
     error = s.error
     title = error.title if error is not None and error.title else f"operation {s.name} failed"
     status = status_pb2.Status(code=s.error_code or code_pb2.UNKNOWN, message=title)
-    if error is not None:
-        detail = any_pb2.Any()
-        detail.Pack(error)
-        status.details.append(detail)
+    if error is None:  # every failure is given a status; this keeps the details' shape anyway
+        error = extended_status_pb2.ExtendedStatus(
+            title=title, severity=extended_status_pb2.ExtendedStatus.ERROR
+        )
+        error.status_code.component = COMPONENT
+    elif ctx is not None:
+        error = _copied(error)
+    if ctx is not None:
+        log_context.mark_ours(error, ctx)
+    status.details.add().Pack(error)
+    status.details.add().Pack(error_reports(error, status.code))
     return status
+
+
+def _copied(status: extended_status_pb2.ExtendedStatus) -> extended_status_pb2.ExtendedStatus:
+    out = extended_status_pb2.ExtendedStatus()
+    out.CopyFrom(status)
+    return out
+
+
+def served_metadata(s: OperationState, metadata: RunMetadata, session_id: int) -> RunMetadata:
+    """GetOperationMetadata's answer: `metadata` with the log context (§5.24)."""
+    return log_context.with_context(metadata, log_context.context_of(s, session_id))
 
 
 def state_only(metadata: RunMetadata) -> RunMetadata:

@@ -253,3 +253,35 @@ def loop(body: str, *, max_times: int = 0, counter: str = "i", extra: str = "") 
 def fallback(*tries: tuple[str | None, str], name: str = "fb") -> str:
     text = " ".join(f"tries {{ {f'condition {{ {c} }}' if c else ''} node {n} }}" for c, n in tries)
     return f'{{ name: "{name}" fallback {{ {text} }} }}'
+
+
+def sessionless_metadata(md: RunMetadata) -> RunMetadata:
+    """`md` without its log context's session id (see `sessionless`)."""
+    out = RunMetadata()
+    out.CopyFrom(md)
+    out.log_context.ClearField("executive_session_id")
+    if out.HasField("diagnostics"):
+        _sessionless_status(out.diagnostics)
+    return out
+
+
+def sessionless(op: Operation) -> Operation:
+    """`op` without the session id of its log context (§5.24), which a restart draws anew:
+    what must be the same, byte for byte, across a restart."""
+    out = Operation()
+    out.CopyFrom(op)
+    if out.HasField("metadata"):
+        out.metadata.Pack(sessionless_metadata(metadata_of(out)))
+    for detail in out.error.details:
+        status = ExtendedStatus()
+        if detail.Unpack(status):
+            _sessionless_status(status)
+            detail.Pack(status)
+    return out
+
+
+def _sessionless_status(status: ExtendedStatus) -> None:
+    if status.related_to.HasField("log_context"):
+        status.related_to.log_context.ClearField("executive_session_id")
+    for cause in status.context:
+        _sessionless_status(cause)

@@ -6,7 +6,6 @@ import grpc
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import blackboard_service_pb2 as pb
 from executive_pb.intrinsic.executive import blackboard_service_pb2_grpc as pb_grpc
-from executive_pb.intrinsic.status import extended_status_pb2
 from google.protobuf import any_pb2, empty_pb2
 
 from executive import blackboard
@@ -14,6 +13,7 @@ from executive.application import Executive
 from executive.errors import InvalidRequestError
 from executive.service.actor import actor_of
 from executive.service.errors import translate_errors
+from executive.snapshots import restored_diagnostics
 
 View = pb.ListBlackboardValuesRequest.View
 
@@ -113,10 +113,7 @@ class BlackboardServicer(pb_grpc.ExecutiveBlackboardServicer):
             actor_of(context),
             blackboard.decide_merge(list(snapshot.values)),
         )
-        diagnostics = extended_status_pb2.ExtendedStatus(
-            title=f"loaded {len(snapshot.values)} value(s) from snapshot {request.handle}",
-            severity=extended_status_pb2.ExtendedStatus.INFO,
-        )
+        diagnostics = restored_diagnostics(len(snapshot.values), request.handle)
         return pb.LoadBlackboardSnapshotResponse(diagnostics=diagnostics)
 
     @translate_errors

@@ -14,7 +14,7 @@ from executive_pb.intrinsic.executive import executive_service_pb2_grpc as pb_gr
 from google.longrunning import operations_pb2
 from google.protobuf import empty_pb2
 
-from executive import aggregate, controls, views
+from executive import aggregate, controls, log_context, views
 from executive.application import Executive
 from executive.errors import InvalidRequestError, PreconditionError
 from executive.lifecycle import TERMINAL
@@ -27,7 +27,7 @@ DEADLINE_MARGIN_S = 0.25  # WaitOperation answers this long before the caller's 
 
 
 def _view(op: Operation) -> operations_pb2.Operation:
-    return views.operation(op.committed_state(), op.metadata())
+    return views.operation(op.committed_state(), op.metadata(), session_id=log_context.session_id())
 
 
 async def _op(op: Operation) -> operations_pb2.Operation:
@@ -74,20 +74,25 @@ class ExecutiveServicer(pb_grpc.ExecutiveServiceServicer):
     async def GetOperationMetadata(
         self, request: pb.GetOperationMetadataRequest, context: grpc.aio.ServicerContext
     ) -> run_metadata_pb2.RunMetadata:
-        return (await self.app.viewable(request.name)).metadata()
+        op = await self.app.viewable(request.name)
+        return views.served_metadata(op.committed_state(), op.metadata(), log_context.session_id())
 
     @translate_errors
     async def GetOperationView(
         self, request: pb.GetOperationViewRequest, context: grpc.aio.ServicerContext
     ) -> operations_pb2.Operation:
         op = await self.app.viewable(request.name)
-        metadata: run_metadata_pb2.RunMetadata | None = op.metadata()
+        session = log_context.session_id()
+        served = views.served_metadata(op.committed_state(), op.metadata(), session)
+        metadata: run_metadata_pb2.RunMetadata | None = served
         kind = request.WhichOneof("view_type")
         if kind == "metadata_fieldmask":
-            metadata = views.masked(op.metadata(), request.metadata_fieldmask)
+            metadata = views.masked(served, request.metadata_fieldmask)
         elif kind == "view" and request.view == pb.GetOperationViewRequest.VIEW_STATE_ONLY:
-            metadata = views.state_only(op.metadata())
-        return views.operation(op.committed_state(), metadata)
+            metadata = views.state_only(served)
+        return views.operation(
+            op.committed_state(), metadata, session_id=session, served_metadata=True
+        )
 
     @translate_errors
     async def DeleteOperation(

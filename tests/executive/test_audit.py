@@ -123,6 +123,8 @@ def test_time_travel_shows_exactly_what_get_operation_showed_then(cell: Cell) ->
     for seq, shown, values in samples:
         then = audit(cell).GetRunAt(pb.GetRunAtRequest(name=op.name, seq=seq))
         assert then.seq == seq
+        # Time travel shows the logged state, which omits the log context (§5.24).
+        shown.ClearField("log_context")
         assert then.metadata == shown, f"at seq {seq}"
         assert blackboard_of(then.blackboard) == values, f"at seq {seq}"
     # The blackboard grows over time: at the first sample 'b' is not there yet, at the end it is.
@@ -135,7 +137,9 @@ def test_time_travel_shows_exactly_what_get_operation_showed_then(cell: Cell) ->
     assert "b" not in keys(first) and {"a", "b"} <= keys(last)
     # seq 0 is the log head.
     latest = audit(cell).GetRunAt(pb.GetRunAtRequest(name=op.name))
-    assert latest.seq == head(cell.db) and latest.metadata == metadata_of(cell.client.get(op.name))
+    now = metadata_of(cell.client.get(op.name))
+    now.ClearField("log_context")
+    assert latest.seq == head(cell.db) and latest.metadata == now
 
 
 def test_time_travel_reaches_deleted_runs(cell: Cell) -> None:

@@ -11,6 +11,7 @@ from executive_pb.intrinsic.executive import run_metadata_pb2
 
 from executive.client import state_of
 from tests.conftest import Cell, tree, wait
+from tests.trees import sessionless
 
 S = run_metadata_pb2.RunMetadata.State
 
@@ -44,7 +45,7 @@ def test_a_start_whose_deadline_passes_mid_commit_still_runs_to_its_end(cell: Ce
     cell.client.reset(op.name)
     shown = cell.client.get(op.name)
     cell.restart()
-    assert cell.client.get(op.name) == shown
+    assert sessionless(cell.client.get(op.name)) == sessionless(shown)
     assert state_of(shown) == S.ACCEPTED
 
 

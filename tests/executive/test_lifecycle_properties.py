@@ -47,13 +47,14 @@ from hypothesis.stateful import (
 
 from bt.load import load_tree
 from eventstore import StoredEvent, open_sqlite
-from executive import aggregate, codec, lifecycle, views
+from executive import aggregate, codec, lifecycle, log_context, views
 from executive.aggregate import OperationState, evolve, fold, stream_name
 from executive.application import EXECUTIVE_STREAM
 from executive.client import metadata_of, state_of
 from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
 from executive.runtime import default_skills
 from tests.conftest import NOOP, Cell, fail, log, tree, wait
+from tests.trees import sessionless, sessionless_metadata
 
 S = run_metadata_pb2.RunMetadata.State
 RunMetadata = run_metadata_pb2.RunMetadata
@@ -276,7 +277,9 @@ def live_metadata(cell: Cell, name: str) -> RunMetadata:
 
 
 def rebuilt_metadata(records: list[StoredEvent]) -> RunMetadata:
-    return views.run_metadata(fold(decode_all(records)))
+    """The fold's view as the service returns it (with this session's log context)."""
+    state = fold(decode_all(records))
+    return views.served_metadata(state, views.run_metadata(state), log_context.session_id())
 
 
 def assert_rebuild_equals_live(cell: Cell, reader: LogReader, name: str) -> RunMetadata:
@@ -556,7 +559,11 @@ class LifecycleMachine(RuleBasedStateMachine):
         if self.name is not None:
             self._quiesce(self.name)
             md = assert_rebuild_equals_live(self._cell, self._log, self.name)
-            before = (serialised(md), serialised(self._get(self.name)))
+            # The same answers but for the session id, new after a restart (§5.24).
+            before = (
+                serialised(sessionless_metadata(md)),
+                serialised(sessionless(self._get(self.name))),
+            )
         self._cell.restart()
         listed = [op.name for op in self._cell.client.list()]
         assert listed == ([self.name] if self.name else []), (
@@ -567,8 +574,10 @@ class LifecycleMachine(RuleBasedStateMachine):
         if self.name is not None:
             assert before is not None
             md = live_metadata(self._cell, self.name)
-            assert serialised(md) == before[0], f"after restart:\n{text_format.MessageToString(md)}"
-            assert serialised(self._get(self.name)) == before[1]
+            assert serialised(sessionless_metadata(md)) == before[0], (
+                f"after restart:\n{text_format.MessageToString(md)}"
+            )
+            assert serialised(sessionless(self._get(self.name))) == before[1]
 
     @precondition(lambda self: self.name is not None)
     @rule()

@@ -98,7 +98,7 @@ def test_start_up_does_not_read_the_streams_of_deleted_operations(cell: Cell) ->
 
 def test_a_finished_operation_is_taken_at_rest_and_folded_when_needed(cell: Cell) -> None:
     from tests.conftest import log
-    from tests.trees import blackboard, root, seq
+    from tests.trees import blackboard, root, seq, sessionless
 
     op = cell.client.create(tree(root(seq(log("kept", name="l", into="k"), name="s"))))
     cell.client.start(op.name)
@@ -109,7 +109,8 @@ def test_a_finished_operation_is_taken_at_rest_and_folded_when_needed(cell: Cell
     cell.restart()
     at_rest = cell.app.get(op.name)
     assert at_rest._at_rest is not None  # not folded by start-up
-    assert cell.client.get(op.name) == done  # the same answer, byte for byte
+    # The same answer, byte for byte, but for the session id (new after a restart).
+    assert sessionless(cell.client.get(op.name)) == sessionless(done)
     assert blackboard(cell, done) == {"k": "kept"}  # folded on demand
     cell.client.reset(op.name)
     cell.client.start(op.name)

@@ -19,8 +19,9 @@ from eventstore import open_sqlite
 from executive import codec
 from executive.aggregate import fold, stream_name
 from executive.client import metadata_of, state_of
-from executive.views import run_metadata
+from executive.views import run_metadata, served_metadata
 from tests.conftest import NOOP, Cell, fail, tree, wait
+from tests.trees import sessionless
 
 S = run_metadata_pb2.RunMetadata.State
 ExtendedStatus = extended_status_pb2.ExtendedStatus
@@ -72,7 +73,9 @@ def test_a_tree_runs_to_success_and_every_transition_is_in_the_log(cell: Cell) -
     assert states == [S.ACCEPTED, S.PREPARING, S.RUNNING, S.SUCCEEDED]
     nodes = [e for e in events if isinstance(e, ev.NodeStateChanged)]
     assert len(nodes) >= 12  # select, run, finish for each of 4 nodes
-    rebuilt = run_metadata(fold(events))
+    folded = fold(events)
+    # What the service returns is the fold's view plus the log context (§5.24).
+    rebuilt = served_metadata(folded, run_metadata(folded), md.log_context.executive_session_id)
     assert rebuilt.SerializeToString(deterministic=True) == md.SerializeToString(deterministic=True)
 
 
@@ -304,12 +307,12 @@ def test_operation_view_honours_masks_and_state_only(cell: Cell) -> None:
 def test_operations_are_rebuilt_from_the_log_on_restart(cell: Cell) -> None:
     op = cell.client.create(tree(seq(NOOP, fail("stop here"))))
     cell.client.start(op.name)
-    before = metadata_of(cell.client.wait_stopped(op.name))
+    before = metadata_of(sessionless(cell.client.wait_stopped(op.name)))
     cell.restart()
     after = cell.client.get(op.name)
-    assert metadata_of(after).SerializeToString(deterministic=True) == before.SerializeToString(
+    assert metadata_of(sessionless(after)).SerializeToString(
         deterministic=True
-    )
+    ) == before.SerializeToString(deterministic=True)
     assert after.error.message == "stop here"
     # It stays usable: reset and run again on the rebuilt state.
     cell.client.reset(op.name)

@@ -23,7 +23,7 @@ from executive.aggregate import fold, fold_lifecycle, stream_name
 from executive.client import metadata_of, state_of
 from executive.operation import AT_REST_STREAM, Operation
 from tests.conftest import Cell, fail, log, task, tree, wait
-from tests.trees import S, blackboard, error_status, node, result, root, seq, state
+from tests.trees import S, blackboard, error_status, node, result, root, seq, sessionless, state
 
 TIMED_OUT = task(
     "executive.wait",
@@ -149,8 +149,13 @@ def test_finished_operations_are_shown_as_a_full_fold_shows_them(
                 assert md.operation_state == S.SUSPENDED
                 assert "restarted while RUNNING" in md.diagnostics.title
                 continue
-            assert after[name] == before[name], role  # the same answer, byte for byte
-            assert cell.client.get(name) == before[name], role
+            # The same answer, byte for byte, but for the new session id.
+            assert sessionless(after[name]) == sessionless(before[name]), role
+            assert sessionless(cell.client.get(name)) == sessionless(before[name]), role
+            assert metadata_of(after[name]).log_context.executive_session_id not in (
+                0,
+                metadata_of(before[name]).log_context.executive_session_id,
+            )
         assert [op.name for op in cell.client.list()] == sorted(ops.values())
         for role in FINISHED:
             assert cell.app.get(ops[role]).folded, role  # folded to be shown
@@ -168,9 +173,11 @@ def test_finished_operations_are_shown_as_a_full_fold_shows_them(
         for role in FINISHED:
             op = cell.app.get(ops[role])
             assert op._at_rest is not None and not op.folded, role
-            assert cell.client.get(ops[role]) == before[ops[role]], role
+            assert sessionless(cell.client.get(ops[role])) == sessionless(before[ops[role]]), role
         listed = {op.name: op for op in cell.client.list()}
-        assert all(listed[ops[role]] == before[ops[role]] for role in FINISHED)
+        assert all(
+            sessionless(listed[ops[role]]) == sessionless(before[ops[role]]) for role in FINISHED
+        )
         assert blackboard(cell, before[ops["succeeded"]]) == {"k": "kept"}  # folded on demand
     finally:
         cell.close()

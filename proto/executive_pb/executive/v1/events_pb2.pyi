@@ -64,7 +64,7 @@ class OperationCreated(_message.Message):
     def __init__(self, name: _Optional[str] = ..., behavior_tree: _Optional[_Union[_behavior_tree_pb2.BehaviorTree, _Mapping]] = ..., diagnostics: _Optional[_Union[_extended_status_pb2.ExtendedStatus, _Mapping]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
 
 class OperationStarted(_message.Message):
-    __slots__ = ("execution_mode", "simulation_mode", "tracing_info", "start_tree_id", "start_node_id", "scene_id", "resources", "at", "recovery_nodes")
+    __slots__ = ("execution_mode", "simulation_mode", "tracing_info", "start_tree_id", "start_node_id", "scene_id", "resources", "at", "recovery_nodes", "plan_id")
     class ResourcesEntry(_message.Message):
         __slots__ = ("key", "value")
         KEY_FIELD_NUMBER: _ClassVar[int]
@@ -81,6 +81,7 @@ class OperationStarted(_message.Message):
     RESOURCES_FIELD_NUMBER: _ClassVar[int]
     AT_FIELD_NUMBER: _ClassVar[int]
     RECOVERY_NODES_FIELD_NUMBER: _ClassVar[int]
+    PLAN_ID_FIELD_NUMBER: _ClassVar[int]
     execution_mode: _executive_execution_mode_pb2.ExecutionMode
     simulation_mode: _executive_execution_mode_pb2.SimulationMode
     tracing_info: _run_metadata_pb2.RunMetadata.TracingInfo
@@ -90,7 +91,8 @@ class OperationStarted(_message.Message):
     resources: _containers.ScalarMap[str, str]
     at: _timestamp_pb2.Timestamp
     recovery_nodes: _containers.RepeatedCompositeFieldContainer[_behavior_tree_pb2.BehaviorTree.NodeIdentifier]
-    def __init__(self, execution_mode: _Optional[_Union[_executive_execution_mode_pb2.ExecutionMode, str]] = ..., simulation_mode: _Optional[_Union[_executive_execution_mode_pb2.SimulationMode, str]] = ..., tracing_info: _Optional[_Union[_run_metadata_pb2.RunMetadata.TracingInfo, _Mapping]] = ..., start_tree_id: _Optional[str] = ..., start_node_id: _Optional[int] = ..., scene_id: _Optional[str] = ..., resources: _Optional[_Mapping[str, str]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., recovery_nodes: _Optional[_Iterable[_Union[_behavior_tree_pb2.BehaviorTree.NodeIdentifier, _Mapping]]] = ...) -> None: ...
+    plan_id: int
+    def __init__(self, execution_mode: _Optional[_Union[_executive_execution_mode_pb2.ExecutionMode, str]] = ..., simulation_mode: _Optional[_Union[_executive_execution_mode_pb2.SimulationMode, str]] = ..., tracing_info: _Optional[_Union[_run_metadata_pb2.RunMetadata.TracingInfo, _Mapping]] = ..., start_tree_id: _Optional[str] = ..., start_node_id: _Optional[int] = ..., scene_id: _Optional[str] = ..., resources: _Optional[_Mapping[str, str]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., recovery_nodes: _Optional[_Iterable[_Union[_behavior_tree_pb2.BehaviorTree.NodeIdentifier, _Mapping]]] = ..., plan_id: _Optional[int] = ...) -> None: ...
 
 class OperationStateChanged(_message.Message):
     __slots__ = ("from_state", "to_state", "at", "reason", "error", "result", "error_code")
@@ -139,7 +141,7 @@ class OperationDeleted(_message.Message):
     def __init__(self, at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
 
 class OperationAtRest(_message.Message):
-    __slots__ = ("name", "version", "metadata", "error", "error_code", "result", "has_result")
+    __slots__ = ("name", "version", "metadata", "error", "error_code", "result", "has_result", "plan_id")
     NAME_FIELD_NUMBER: _ClassVar[int]
     VERSION_FIELD_NUMBER: _ClassVar[int]
     METADATA_FIELD_NUMBER: _ClassVar[int]
@@ -147,6 +149,7 @@ class OperationAtRest(_message.Message):
     ERROR_CODE_FIELD_NUMBER: _ClassVar[int]
     RESULT_FIELD_NUMBER: _ClassVar[int]
     HAS_RESULT_FIELD_NUMBER: _ClassVar[int]
+    PLAN_ID_FIELD_NUMBER: _ClassVar[int]
     name: str
     version: int
     metadata: _run_metadata_pb2.RunMetadata
@@ -154,7 +157,8 @@ class OperationAtRest(_message.Message):
     error_code: int
     result: _any_pb2.Any
     has_result: bool
-    def __init__(self, name: _Optional[str] = ..., version: _Optional[int] = ..., metadata: _Optional[_Union[_run_metadata_pb2.RunMetadata, _Mapping]] = ..., error: _Optional[_Union[_extended_status_pb2.ExtendedStatus, _Mapping]] = ..., error_code: _Optional[int] = ..., result: _Optional[_Union[_any_pb2.Any, _Mapping]] = ..., has_result: _Optional[bool] = ...) -> None: ...
+    plan_id: int
+    def __init__(self, name: _Optional[str] = ..., version: _Optional[int] = ..., metadata: _Optional[_Union[_run_metadata_pb2.RunMetadata, _Mapping]] = ..., error: _Optional[_Union[_extended_status_pb2.ExtendedStatus, _Mapping]] = ..., error_code: _Optional[int] = ..., result: _Optional[_Union[_any_pb2.Any, _Mapping]] = ..., has_result: _Optional[bool] = ..., plan_id: _Optional[int] = ...) -> None: ...
 
 class OperationStreamClosed(_message.Message):
     __slots__ = ("name", "stream", "version")
