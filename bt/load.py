@@ -18,6 +18,7 @@ from google.protobuf.unknown_fields import UnknownFieldSet
 from bt.cel import CelError, compile_condition, compile_expression
 from bt.model import BehaviorTree, Condition, Node, node_kind, own_conditions, slot_children
 from bt.paths import PathError, parse_path
+from bt.signature import SignatureError, signature_of
 
 TREE_ID_PATTERN = re.compile(r"[a-zA-Z0-9][a-zA-Z0-9_-]*")
 MAX_NODES = 10_000
@@ -284,4 +285,8 @@ def load_tree(
     loaded = BehaviorTree()
     loaded.CopyFrom(tree)
     _Loader(skills, new_tree_id).tree(loaded)
+    try:  # only the operation's own tree's description counts (§5.14)
+        signature_of(loaded)
+    except SignatureError as exc:
+        raise TreeValidationError(f"description: {exc}", tree_id=loaded.tree_id) from exc
     return loaded

@@ -8,6 +8,7 @@ return the events it causes, or raise an `ExecutiveError`; they do no I/O and re
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
@@ -26,7 +27,14 @@ from google.protobuf.message import Message
 from bt.engine import resume_events
 from bt.fast_forward import FastForwardError, fast_forward_events
 from bt.model import TreeIndex
-from bt.state import ENGINE_EVENT_TYPES, TERMINAL_NODE_STATES, TreeState, apply
+from bt.signature import PARAMS_KEY, SignatureError, check_parameters, signature_of
+from bt.state import (
+    ENGINE_EVENT_TYPES,
+    PROCESS_SCOPE,
+    TERMINAL_NODE_STATES,
+    TreeState,
+    apply,
+)
 from executive import lifecycle
 from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
 from executive.log_context import new_id
@@ -103,6 +111,8 @@ def _created(s: OperationState, e: ev.OperationCreated) -> None:
     _named(s, e)
     s.tree = BehaviorTree()
     s.tree.CopyFrom(e.behavior_tree)
+    with contextlib.suppress(SignatureError):  # checked on create; builds its types again
+        signature_of(s.tree)
     s.index = TreeIndex(s.tree)
     s.run = TreeState.initial(s.index)
 
@@ -379,14 +389,20 @@ def decide_start(
         started.start_tree_id = req.start_tree_id
         started.start_node_id = req.start_node_id
     started.recovery_nodes.extend(req.recovery_nodes)
+    given = [started]
+    if req.HasField("parameters"):  # checked: the declared message (§5.23)
+        started.parameters.CopyFrom(req.parameters)
+        given.append(
+            ev.BlackboardValueSet(scope=PROCESS_SCOPE, key=PARAMS_KEY, value=req.parameters)
+        )
     if not req.recovery_nodes:
-        return [started, transition(s, S.PREPARING, at)]
+        return [*given, transition(s, S.PREPARING, at)]
     assert s.index is not None
     try:
         skipped = fast_forward_events(s.index, s.run, s.root, targets, at)
     except FastForwardError as exc:
         raise InvalidRequestError(f"recovery_nodes: {exc}") from exc
-    return [started, transition(s, S.PREPARING, at), *skipped]
+    return [*given, transition(s, S.PREPARING, at), *skipped]
 
 
 def _recovery_node(s: OperationState, ref: BehaviorTree.NodeIdentifier) -> tuple[str, int]:
@@ -426,10 +442,12 @@ def _check_start_options(
             "execution_mode"
         )
     targets = [_recovery_node(s, ref) for ref in req.recovery_nodes]
-    if req.HasField("parameters"):
-        raise InvalidRequestError(
-            "parameters: parameterised trees are not supported; the tree takes no parameters"
+    try:
+        check_parameters(
+            signature_of(s.tree), req.parameters if req.HasField("parameters") else None
         )
+    except SignatureError as exc:
+        raise InvalidRequestError(f"parameters: {exc}") from exc
     if req.resources:
         slots = ", ".join(sorted(req.resources))
         raise InvalidRequestError(f"resources: the tree declares no resource slots ({slots})")

@@ -21,8 +21,9 @@ from google.protobuf import any_pb2, timestamp_pb2
 from google.protobuf.message import Message
 from google.rpc import code_pb2
 
-from bt.cel import CelError, compile_expression
+from bt.cel import CelError
 from bt.engine import Engine, TickOptions, suspend_events
+from bt.signature import tree_result
 from bt.state import NodeState, SkillCall
 from bt.status import node_status
 from eventstore import ANY_VERSION, Recorder
@@ -350,7 +351,7 @@ class Operation:
         expression = s.tree.return_value_expression
         if expression:
             try:
-                event.result.CopyFrom(compile_expression(expression).evaluate_any(s.run.scope()))
+                event.result.CopyFrom(tree_result(s.tree, s.run.scope()))  # typed (§5.23)
             except CelError as exc:
                 status = node_status(
                     f"return_value_expression failed: {exc}",

@@ -52,7 +52,7 @@ async def build_server(
         BlackboardServicer(app), server
     )
     skill_catalog_pb2_grpc.add_SkillCatalogServicer_to_server(
-        SkillCatalogServicer(app.skills), server
+        SkillCatalogServicer(app.skills, app), server
     )
     audit_pb2_grpc.add_AuditServicer_to_server(AuditServicer(app), server)
     names = list(SERVICE_NAMES)

@@ -64,7 +64,7 @@ class OperationCreated(_message.Message):
     def __init__(self, name: _Optional[str] = ..., behavior_tree: _Optional[_Union[_behavior_tree_pb2.BehaviorTree, _Mapping]] = ..., diagnostics: _Optional[_Union[_extended_status_pb2.ExtendedStatus, _Mapping]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ...) -> None: ...
 
 class OperationStarted(_message.Message):
-    __slots__ = ("execution_mode", "simulation_mode", "tracing_info", "start_tree_id", "start_node_id", "scene_id", "resources", "at", "recovery_nodes", "plan_id")
+    __slots__ = ("execution_mode", "simulation_mode", "tracing_info", "start_tree_id", "start_node_id", "scene_id", "resources", "at", "recovery_nodes", "plan_id", "parameters")
     class ResourcesEntry(_message.Message):
         __slots__ = ("key", "value")
         KEY_FIELD_NUMBER: _ClassVar[int]
@@ -82,6 +82,7 @@ class OperationStarted(_message.Message):
     AT_FIELD_NUMBER: _ClassVar[int]
     RECOVERY_NODES_FIELD_NUMBER: _ClassVar[int]
     PLAN_ID_FIELD_NUMBER: _ClassVar[int]
+    PARAMETERS_FIELD_NUMBER: _ClassVar[int]
     execution_mode: _executive_execution_mode_pb2.ExecutionMode
     simulation_mode: _executive_execution_mode_pb2.SimulationMode
     tracing_info: _run_metadata_pb2.RunMetadata.TracingInfo
@@ -92,7 +93,8 @@ class OperationStarted(_message.Message):
     at: _timestamp_pb2.Timestamp
     recovery_nodes: _containers.RepeatedCompositeFieldContainer[_behavior_tree_pb2.BehaviorTree.NodeIdentifier]
     plan_id: int
-    def __init__(self, execution_mode: _Optional[_Union[_executive_execution_mode_pb2.ExecutionMode, str]] = ..., simulation_mode: _Optional[_Union[_executive_execution_mode_pb2.SimulationMode, str]] = ..., tracing_info: _Optional[_Union[_run_metadata_pb2.RunMetadata.TracingInfo, _Mapping]] = ..., start_tree_id: _Optional[str] = ..., start_node_id: _Optional[int] = ..., scene_id: _Optional[str] = ..., resources: _Optional[_Mapping[str, str]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., recovery_nodes: _Optional[_Iterable[_Union[_behavior_tree_pb2.BehaviorTree.NodeIdentifier, _Mapping]]] = ..., plan_id: _Optional[int] = ...) -> None: ...
+    parameters: _any_pb2.Any
+    def __init__(self, execution_mode: _Optional[_Union[_executive_execution_mode_pb2.ExecutionMode, str]] = ..., simulation_mode: _Optional[_Union[_executive_execution_mode_pb2.SimulationMode, str]] = ..., tracing_info: _Optional[_Union[_run_metadata_pb2.RunMetadata.TracingInfo, _Mapping]] = ..., start_tree_id: _Optional[str] = ..., start_node_id: _Optional[int] = ..., scene_id: _Optional[str] = ..., resources: _Optional[_Mapping[str, str]] = ..., at: _Optional[_Union[datetime.datetime, _timestamp_pb2.Timestamp, _Mapping]] = ..., recovery_nodes: _Optional[_Iterable[_Union[_behavior_tree_pb2.BehaviorTree.NodeIdentifier, _Mapping]]] = ..., plan_id: _Optional[int] = ..., parameters: _Optional[_Union[_any_pb2.Any, _Mapping]] = ...) -> None: ...
 
 class OperationStateChanged(_message.Message):
     __slots__ = ("from_state", "to_state", "at", "reason", "error", "result", "error_code")

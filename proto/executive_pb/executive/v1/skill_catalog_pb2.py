@@ -22,24 +22,27 @@ _runtime_version.ValidateProtobufRuntimeVersion(
 _sym_db = _symbol_database.Default()
 
 
+from executive_pb.intrinsic.skills import skills_pb2 as executive__pb_dot_intrinsic_dot_skills_dot_skills__pb2
 from google.protobuf import descriptor_pb2 as google_dot_protobuf_dot_descriptor__pb2
 
 
-DESCRIPTOR = _descriptor_pool.Default().AddSerializedFile(b'\n-executive_pb/executive/v1/skill_catalog.proto\x12\x0c\x65xecutive.v1\x1a google/protobuf/descriptor.proto\"\xb4\x01\n\x10SkillDescription\x12\n\n\x02id\x18\x01 \x01(\t\x12\x13\n\x0b\x64\x65scription\x18\x02 \x01(\t\x12\x16\n\x0eparameter_type\x18\x03 \x01(\t\x12\x13\n\x0breturn_type\x18\x04 \x01(\t\x12\x19\n\x11safely_repeatable\x18\x05 \x01(\x08\x12\x37\n\x0b\x64\x65scriptors\x18\x06 \x01(\x0b\x32\".google.protobuf.FileDescriptorSet\"\x13\n\x11ListSkillsRequest\"D\n\x12ListSkillsResponse\x12.\n\x06skills\x18\x01 \x03(\x0b\x32\x1e.executive.v1.SkillDescription\"\x1d\n\x0fGetSkillRequest\x12\n\n\x02id\x18\x01 \x01(\t2\xaa\x01\n\x0cSkillCatalog\x12O\n\nListSkills\x12\x1f.executive.v1.ListSkillsRequest\x1a .executive.v1.ListSkillsResponse\x12I\n\x08GetSkill\x12\x1d.executive.v1.GetSkillRequest\x1a\x1e.executive.v1.SkillDescriptionb\x06proto3')
+DESCRIPTOR = _descriptor_pool.Default().AddSerializedFile(b'\n-executive_pb/executive/v1/skill_catalog.proto\x12\x0c\x65xecutive.v1\x1a*executive_pb/intrinsic/skills/skills.proto\x1a google/protobuf/descriptor.proto\"\xb4\x01\n\x10SkillDescription\x12\n\n\x02id\x18\x01 \x01(\t\x12\x13\n\x0b\x64\x65scription\x18\x02 \x01(\t\x12\x16\n\x0eparameter_type\x18\x03 \x01(\t\x12\x13\n\x0breturn_type\x18\x04 \x01(\t\x12\x19\n\x11safely_repeatable\x18\x05 \x01(\x08\x12\x37\n\x0b\x64\x65scriptors\x18\x06 \x01(\x0b\x32\".google.protobuf.FileDescriptorSet\"\x13\n\x11ListSkillsRequest\"t\n\x12ListSkillsResponse\x12.\n\x06skills\x18\x01 \x03(\x0b\x32\x1e.executive.v1.SkillDescription\x12.\n\x05trees\x18\x02 \x03(\x0b\x32\x1f.executive.v1.ParameterisedTree\"\xb5\x01\n\x11ParameterisedTree\x12\x16\n\x0eoperation_name\x18\x01 \x01(\t\x12\x0f\n\x07tree_id\x18\x02 \x01(\t\x12\x32\n\x0b\x64\x65scription\x18\x03 \x01(\x0b\x32\x1d.intrinsic_proto.skills.Skill\x12\x16\n\x0eparameter_type\x18\x04 \x01(\t\x12\x13\n\x0breturn_type\x18\x05 \x01(\t\x12\x16\n\x0eresource_slots\x18\x06 \x03(\t\"\x1d\n\x0fGetSkillRequest\x12\n\n\x02id\x18\x01 \x01(\t2\xaa\x01\n\x0cSkillCatalog\x12O\n\nListSkills\x12\x1f.executive.v1.ListSkillsRequest\x1a .executive.v1.ListSkillsResponse\x12I\n\x08GetSkill\x12\x1d.executive.v1.GetSkillRequest\x1a\x1e.executive.v1.SkillDescriptionb\x06proto3')
 
 _globals = globals()
 _builder.BuildMessageAndEnumDescriptors(DESCRIPTOR, _globals)
 _builder.BuildTopDescriptorsAndMessages(DESCRIPTOR, 'executive_pb.executive.v1.skill_catalog_pb2', _globals)
 if not _descriptor._USE_C_DESCRIPTORS:
   DESCRIPTOR._loaded_options = None
-  _globals['_SKILLDESCRIPTION']._serialized_start=98
-  _globals['_SKILLDESCRIPTION']._serialized_end=278
-  _globals['_LISTSKILLSREQUEST']._serialized_start=280
-  _globals['_LISTSKILLSREQUEST']._serialized_end=299
-  _globals['_LISTSKILLSRESPONSE']._serialized_start=301
-  _globals['_LISTSKILLSRESPONSE']._serialized_end=369
-  _globals['_GETSKILLREQUEST']._serialized_start=371
-  _globals['_GETSKILLREQUEST']._serialized_end=400
-  _globals['_SKILLCATALOG']._serialized_start=403
-  _globals['_SKILLCATALOG']._serialized_end=573
+  _globals['_SKILLDESCRIPTION']._serialized_start=142
+  _globals['_SKILLDESCRIPTION']._serialized_end=322
+  _globals['_LISTSKILLSREQUEST']._serialized_start=324
+  _globals['_LISTSKILLSREQUEST']._serialized_end=343
+  _globals['_LISTSKILLSRESPONSE']._serialized_start=345
+  _globals['_LISTSKILLSRESPONSE']._serialized_end=461
+  _globals['_PARAMETERISEDTREE']._serialized_start=464
+  _globals['_PARAMETERISEDTREE']._serialized_end=645
+  _globals['_GETSKILLREQUEST']._serialized_start=647
+  _globals['_GETSKILLREQUEST']._serialized_end=676
+  _globals['_SKILLCATALOG']._serialized_start=679
+  _globals['_SKILLCATALOG']._serialized_end=849
 # @@protoc_insertion_point(module_scope)

@@ -1,3 +1,4 @@
+from executive_pb.intrinsic.skills import skills_pb2 as _skills_pb2
 from google.protobuf import descriptor_pb2 as _descriptor_pb2
 from google.protobuf.internal import containers as _containers
 from google.protobuf import descriptor as _descriptor
@@ -28,10 +29,28 @@ class ListSkillsRequest(_message.Message):
     def __init__(self) -> None: ...
 
 class ListSkillsResponse(_message.Message):
-    __slots__ = ("skills",)
+    __slots__ = ("skills", "trees")
     SKILLS_FIELD_NUMBER: _ClassVar[int]
+    TREES_FIELD_NUMBER: _ClassVar[int]
     skills: _containers.RepeatedCompositeFieldContainer[SkillDescription]
-    def __init__(self, skills: _Optional[_Iterable[_Union[SkillDescription, _Mapping]]] = ...) -> None: ...
+    trees: _containers.RepeatedCompositeFieldContainer[ParameterisedTree]
+    def __init__(self, skills: _Optional[_Iterable[_Union[SkillDescription, _Mapping]]] = ..., trees: _Optional[_Iterable[_Union[ParameterisedTree, _Mapping]]] = ...) -> None: ...
+
+class ParameterisedTree(_message.Message):
+    __slots__ = ("operation_name", "tree_id", "description", "parameter_type", "return_type", "resource_slots")
+    OPERATION_NAME_FIELD_NUMBER: _ClassVar[int]
+    TREE_ID_FIELD_NUMBER: _ClassVar[int]
+    DESCRIPTION_FIELD_NUMBER: _ClassVar[int]
+    PARAMETER_TYPE_FIELD_NUMBER: _ClassVar[int]
+    RETURN_TYPE_FIELD_NUMBER: _ClassVar[int]
+    RESOURCE_SLOTS_FIELD_NUMBER: _ClassVar[int]
+    operation_name: str
+    tree_id: str
+    description: _skills_pb2.Skill
+    parameter_type: str
+    return_type: str
+    resource_slots: _containers.RepeatedScalarFieldContainer[str]
+    def __init__(self, operation_name: _Optional[str] = ..., tree_id: _Optional[str] = ..., description: _Optional[_Union[_skills_pb2.Skill, _Mapping]] = ..., parameter_type: _Optional[str] = ..., return_type: _Optional[str] = ..., resource_slots: _Optional[_Iterable[str]] = ...) -> None: ...
 
 class GetSkillRequest(_message.Message):
     __slots__ = ("id",)

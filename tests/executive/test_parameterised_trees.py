@@ -1,0 +1,219 @@
+"""Parameterisable trees (§5.23) over the wire: a description declares parameters, a return
+value and resource slots; the client's types travel only as descriptor sets."""
+
+from __future__ import annotations
+
+import grpc
+import pytest
+from executive_pb.executive.v1 import skill_catalog_pb2, skill_catalog_pb2_grpc
+from executive_pb.intrinsic.executive import run_response_pb2
+from executive_pb.intrinsic.skills import skills_pb2
+from google.protobuf import (
+    any_pb2,
+    descriptor_pb2,
+    descriptor_pool,
+    message_factory,
+    text_format,
+    wrappers_pb2,
+)
+from google.protobuf.message import Message
+
+from executive.client import metadata_of, state_of
+from tests.conftest import NOOP, BehaviorTree, Cell, task
+from tests.trees import S, blackboard_value, error_status, state
+
+F = descriptor_pb2.FieldDescriptorProto
+
+
+def client_types() -> descriptor_pb2.FileDescriptorProto:
+    """The client's own proto file (the executive has never seen it): Args and Result."""
+    file = descriptor_pb2.FileDescriptorProto(
+        name="acme/pbt/args.proto", package="acme.pbt", syntax="proto3"
+    )
+    args = file.message_type.add(name="Args")
+    args.field.add(name="count", number=1, type=F.TYPE_INT64, label=F.LABEL_OPTIONAL)
+    args.field.add(name="label", number=2, type=F.TYPE_STRING, label=F.LABEL_OPTIONAL)
+    result = file.message_type.add(name="Result")
+    result.field.add(name="summary", number=1, type=F.TYPE_STRING, label=F.LABEL_OPTIONAL)
+    return file
+
+
+# The client side: its own pool, so the server's default pool learns the types from the wire.
+CLIENT_POOL = descriptor_pool.DescriptorPool()
+CLIENT_POOL.Add(client_types())
+Args = message_factory.GetMessageClass(CLIENT_POOL.FindMessageTypeByName("acme.pbt.Args"))
+Result = message_factory.GetMessageClass(CLIENT_POOL.FindMessageTypeByName("acme.pbt.Result"))
+FILES = descriptor_pb2.FileDescriptorSet(file=[client_types()])
+
+
+def description(*, params: str = "acme.pbt.Args", returns: str = "acme.pbt.Result") -> str:
+    skill = skills_pb2.Skill(id="acme.pick_count", display_name="Pick count")
+    skill.behavior_tree_description.SetInParent()
+    if params:
+        skill.parameter_description.parameter_message_full_name = params
+        skill.parameter_description.parameter_descriptor_fileset.CopyFrom(FILES)
+    if returns:
+        skill.return_value_description.return_value_message_full_name = returns
+        skill.return_value_description.descriptor_fileset.CopyFrom(FILES)
+    return text_format.MessageToString(skill, as_one_line=True)
+
+
+def pbt(root: str, *, returns: str = "", **declared: str) -> BehaviorTree:
+    ret = f'return_value_expression: "{returns}"' if returns else ""
+    text = f'tree_id: "pbt" description {{ {description(**declared)} }} root {root} {ret}'
+    return text_format.Parse(text, BehaviorTree())
+
+
+def pack(message: Message, prefix: str = "type.googleapis.com/") -> any_pb2.Any:
+    packed = any_pb2.Any()
+    packed.Pack(message, type_url_prefix=prefix)
+    return packed
+
+
+COUNTING = (
+    '{ name: "br" branch { if { blackboard { cel_expression: "params.count > 2" } } '
+    f"then {task('executive.noop', name='picked')} }} }}"
+)
+
+
+def test_the_parameters_reach_the_tree_and_the_result_has_the_declared_type(cell: Cell) -> None:
+    returns = "acme.pbt.Result{summary: params.label + '/' + string(params.count)}"
+    sent = pbt(COUNTING, returns=returns)
+    op = cell.client.create(sent)
+    assert metadata_of(op).behavior_tree.description == sent.description  # kept, unchanged
+    # Parameters packed the way skill clients pack them (a non-Google prefix).
+    cell.client.start(op.name, parameters=pack(Args(count=3, label="boxes"), "type.acme.ai/x/"))
+    done = cell.client.wait_stopped(op.name, timeout=10)
+    assert state_of(done) == S.SUCCEEDED, done.error
+    assert state(metadata_of(done), "picked") == "SUCCEEDED"
+    response = run_response_pb2.RunResponse()
+    assert done.response.Unpack(response)
+    # The client unpacks the result with the description echoed in the metadata.
+    echoed = metadata_of(done).behavior_tree.description.return_value_description
+    assert echoed.return_value_message_full_name == "acme.pbt.Result"
+    result = Result()
+    assert response.result.Unpack(result) and result.summary == "boxes/3"
+    # `params` is on the blackboard of the process tree, as the declared message.
+    stored = blackboard_value(cell, done, "params")
+    assert stored.type_url.endswith("acme.pbt.Args")
+    args = Args()
+    args.ParseFromString(stored.value)
+    assert (args.count, args.label) == (3, "boxes")
+
+
+def test_the_parameters_decide(cell: Cell) -> None:
+    op = cell.client.create(pbt(COUNTING, returns=""))
+    cell.client.start(op.name, parameters=pack(Args(count=1)))
+    done = cell.client.wait_stopped(op.name, timeout=10)
+    assert state_of(done) == S.SUCCEEDED  # the condition does not hold; a missing else succeeds
+    assert state(metadata_of(done), "picked") == "ACCEPTED"
+
+
+@pytest.mark.parametrize(
+    ("parameters", "mentions"),
+    [
+        (None, ["acme.pbt.Args", "none were given"]),
+        (
+            pack(wrappers_pb2.StringValue(value="x")),
+            ["acme.pbt.Args", "google.protobuf.StringValue"],
+        ),
+        (
+            any_pb2.Any(type_url="type.googleapis.com/acme.pbt.Args", value=b"\xff\xff\xff"),
+            ["do not parse as acme.pbt.Args"],
+        ),
+    ],
+)
+def test_wrong_parameters_are_invalid_argument_naming_both_types(
+    cell: Cell, parameters: any_pb2.Any | None, mentions: list[str]
+) -> None:
+    op = cell.client.create(pbt(NOOP))
+    options = {} if parameters is None else {"parameters": parameters}
+    with pytest.raises(grpc.RpcError) as err:
+        cell.client.start(op.name, **options)
+    assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+    for text in mentions:
+        assert text in err.value.details(), err.value.details()
+    assert state_of(cell.client.get(op.name)) == S.ACCEPTED
+
+
+def test_parameters_for_a_tree_that_declares_none_are_refused(cell: Cell) -> None:
+    op = cell.client.create(pbt(NOOP, params=""))
+    with pytest.raises(grpc.RpcError) as err:
+        cell.client.start(op.name, parameters=pack(Args(count=1)))
+    assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+    assert "declares no parameter message" in err.value.details()
+
+
+def test_a_result_of_another_type_fails_the_operation_naming_both(cell: Cell) -> None:
+    op = cell.client.create(pbt(NOOP, params="", returns="'just text'"))
+    cell.client.start(op.name)
+    done = cell.client.wait_stopped(op.name, timeout=10)
+    assert state_of(done) == S.FAILED
+    title = error_status(done).title
+    assert "google.protobuf.StringValue" in title and "acme.pbt.Result" in title, title
+
+
+@pytest.mark.parametrize(
+    ("declared", "expression", "expected"),
+    [
+        ("google.protobuf.StringValue", "'hi'", wrappers_pb2.StringValue(value="hi")),
+        ("google.protobuf.Int32Value", "40 + 2", wrappers_pb2.Int32Value(value=42)),
+        ("google.protobuf.DoubleValue", "2.5", wrappers_pb2.DoubleValue(value=2.5)),
+    ],
+)
+def test_a_plain_value_is_wrapped_in_the_declared_wrapper(
+    cell: Cell, declared: str, expression: str, expected: Message
+) -> None:
+    sent = pbt(NOOP, params="", returns=expression)
+    sent.description.return_value_description.return_value_message_full_name = declared
+    files = descriptor_pb2.FileDescriptorSet()
+    files.file.add().ParseFromString(expected.DESCRIPTOR.file.serialized_pb)
+    sent.description.return_value_description.descriptor_fileset.CopyFrom(files)
+    op = cell.client.create(sent)
+    cell.client.start(op.name)
+    done = cell.client.wait_stopped(op.name, timeout=10)
+    assert state_of(done) == S.SUCCEEDED, done.error
+    response = run_response_pb2.RunResponse()
+    done.response.Unpack(response)
+    got = type(expected)()
+    assert response.result.Unpack(got) and got == expected
+
+
+@pytest.mark.parametrize(
+    ("change", "mentions"),
+    [
+        ("params", "parameter message acme.pbt.Nope is not in the description's descriptor set"),
+        ("import", "imports acme/missing.proto"),
+    ],
+)
+def test_a_description_that_does_not_build_is_refused_on_create(
+    cell: Cell, change: str, mentions: str
+) -> None:
+    sent = pbt(NOOP)
+    if change == "params":
+        sent.description.parameter_description.parameter_message_full_name = "acme.pbt.Nope"
+    else:
+        files = sent.description.parameter_description.parameter_descriptor_fileset
+        files.file[0].name = "acme/pbt/other.proto"
+        files.file[0].package = "acme.other"
+        files.file[0].dependency.append("acme/missing.proto")
+        sent.description.parameter_description.parameter_message_full_name = "acme.other.Args"
+    with pytest.raises(grpc.RpcError) as err:
+        cell.client.create(sent)
+    assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+    assert "tree 'pbt'" in err.value.details() and mentions in err.value.details()
+    assert cell.client.list() == []
+
+
+def test_the_catalog_lists_the_loaded_tree_signature(cell: Cell) -> None:
+    sent = pbt(NOOP)
+    sent.description.resource_selectors["robot"].capability_names.append("acme.Arm")
+    op = cell.client.create(sent)
+    stub = skill_catalog_pb2_grpc.SkillCatalogStub(cell.client.channel)
+    (listed,) = stub.ListSkills(skill_catalog_pb2.ListSkillsRequest()).trees
+    assert (listed.operation_name, listed.tree_id) == (op.name, "pbt")
+    assert listed.description == sent.description
+    assert (listed.parameter_type, listed.return_type) == ("acme.pbt.Args", "acme.pbt.Result")
+    assert list(listed.resource_slots) == ["robot"]
+    cell.client.delete(op.name)
+    assert not stub.ListSkills(skill_catalog_pb2.ListSkillsRequest()).trees
