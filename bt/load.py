@@ -9,10 +9,11 @@ expression and parameter path, and every skill id with its parameter type.
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Collection, Iterator
 from dataclasses import dataclass
 from typing import Protocol
 
+from executive_pb.intrinsic.executive.behavior_call_pb2 import BehaviorCall
 from google.protobuf.unknown_fields import UnknownFieldSet
 
 from bt.cel import CelError, compile_condition, compile_expression
@@ -51,6 +52,8 @@ class TreeValidationError(ValueError):
 class _Loader:
     skills: SkillSignatures
     new_tree_id: Callable[[], str]
+    handles: tuple[str, ...] = ()  # the resource handles of the cell
+    slots: tuple[str, ...] = ()  # the resource slots the operation's tree declares
 
     def __post_init__(self) -> None:
         self.tree_ids: set[str] = set()
@@ -209,6 +212,9 @@ class _Loader:
             raise self._error("the task node has no task (call_behavior)", tree_id, node)
         call = task.call_behavior
         call.ClearField("resources_current")
+        problem = _resource_problem(call, self.slots, self.handles)
+        if problem:
+            raise self._error(problem, tree_id, node)
         wanted = self.skills.parameter_type(call.skill_id)
         if wanted is None:
             raise self._error(f"unknown skill {call.skill_id!r}", tree_id, node)
@@ -273,8 +279,34 @@ def _nodes_of(root: Node) -> Iterator[Node]:
         yield from _nodes_of(child)
 
 
+def _listed(names: Collection[str]) -> str:
+    return ", ".join(names) if names else "none"
+
+
+def _resource_problem(call: BehaviorCall, slots: tuple[str, ...], handles: tuple[str, ...]) -> str:
+    """What is wrong with a task node's `resources` (§5.16), or "": a handle must be one of
+    the cell's, a reference a slot the operation's tree declares."""
+    for slot, spec in sorted(call.resources.items()):
+        kind = spec.WhichOneof("resource_specification_type")
+        where = f"call_behavior.resources[{slot!r}]"
+        if kind == "handle" and spec.handle not in handles:
+            return f"{where}: no resource {spec.handle!r} (available: {_listed(handles)})"
+        if kind == "reference" and spec.reference not in slots:
+            return (
+                f"{where}: the tree declares no resource slot {spec.reference!r} "
+                f"(slots: {_listed(slots)})"
+            )
+        if kind is None:
+            return f"{where}: neither handle nor reference"
+    return ""
+
+
 def load_tree(
-    tree: BehaviorTree, *, skills: SkillSignatures, new_tree_id: Callable[[], str]
+    tree: BehaviorTree,
+    *,
+    skills: SkillSignatures,
+    new_tree_id: Callable[[], str],
+    handles: Collection[str] = (),
 ) -> BehaviorTree:
     """Validate `tree` and return a copy with ids assigned and output-only fields cleared.
 
@@ -284,7 +316,8 @@ def load_tree(
     """
     loaded = BehaviorTree()
     loaded.CopyFrom(tree)
-    _Loader(skills, new_tree_id).tree(loaded)
+    slots = tuple(sorted(loaded.description.resource_selectors))
+    _Loader(skills, new_tree_id, tuple(handles), slots).tree(loaded)
     try:  # only the operation's own tree's description counts (§5.14)
         signature_of(loaded)
     except SignatureError as exc:

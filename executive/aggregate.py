@@ -35,7 +35,7 @@ from bt.state import (
     TreeState,
     apply,
 )
-from executive import lifecycle
+from executive import lifecycle, resources
 from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
 from executive.log_context import new_id
 
@@ -372,10 +372,16 @@ def decide_create(
 
 
 def decide_start(
-    s: OperationState, req: executive_service_pb2.StartOperationRequest, at: timestamp_pb2.Timestamp
+    s: OperationState,
+    req: executive_service_pb2.StartOperationRequest,
+    at: timestamp_pb2.Timestamp,
+    *,
+    handles: tuple[str, ...] = (),
 ) -> list[Message]:
+    """`handles`: the cell's resource handles, which the tree's resource slots are bound to."""
     require(s, "StartOperation")
     targets = _check_start_options(s, req)
+    bound = resources.bind(signature_of(s.tree), req.resources, handles)
     started = ev.OperationStarted(
         execution_mode=req.execution_mode or ExecutionMode.EXECUTION_MODE_NORMAL,
         simulation_mode=req.simulation_mode or SimulationMode.SIMULATION_MODE_REALITY,
@@ -384,7 +390,7 @@ def decide_start(
         plan_id=new_id(),
     )
     started.tracing_info.skill_trace_handling = req.skill_trace_handling
-    started.resources.update(req.resources)
+    started.resources.update(bound)
     if req.HasField("start_tree_id"):
         started.start_tree_id = req.start_tree_id
         started.start_node_id = req.start_node_id
@@ -448,9 +454,6 @@ def _check_start_options(
         )
     except SignatureError as exc:
         raise InvalidRequestError(f"parameters: {exc}") from exc
-    if req.resources:
-        slots = ", ".join(sorted(req.resources))
-        raise InvalidRequestError(f"resources: the tree declares no resource slots ({slots})")
     return targets
 
 

@@ -37,6 +37,7 @@ from executive.errors import (
 from executive.lifecycle import TERMINAL
 from executive.operation import AT_REST_STREAM, Decide, Operation, at_rest_summary, record_at_rest
 from executive.recovery import RecoveryPolicy
+from executive.resources import cell_handles
 from executive.snapshots import SnapshotBook
 from executive.world_ids import WORLD_IDS
 from skills import SkillRegistry
@@ -305,7 +306,12 @@ class Executive:
 
     def _load(self, tree: behavior_tree_pb2.BehaviorTree) -> behavior_tree_pb2.BehaviorTree:
         try:
-            return load_tree(tree, skills=self.skills, new_tree_id=lambda: str(uuid.uuid4()))
+            return load_tree(
+                tree,
+                skills=self.skills,
+                new_tree_id=lambda: str(uuid.uuid4()),
+                handles=cell_handles(self.world is not None),
+            )
         except TreeValidationError as exc:
             raise InvalidTreeError(str(exc), tree_id=exc.tree_id, node_id=exc.node_id) from exc
 
@@ -340,7 +346,8 @@ class Executive:
         self, name: str, request: executive_service_pb2.StartOperationRequest, actor: Actor
     ) -> Operation:
         def decide(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Message]:
-            events = aggregate.decide_start(s, request, now)  # state and options first
+            handles = cell_handles(self.world is not None)
+            events = aggregate.decide_start(s, request, now, handles=handles)  # state, options
             self._check_scene(request.scene_id)
             return events
 

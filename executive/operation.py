@@ -41,6 +41,7 @@ from executive.errors import ExecutiveError
 from executive.history import operation_events
 from executive.lifecycle import TERMINAL
 from executive.recovery import RecoveryPolicy, recovery_events
+from executive.resources import bound_handles
 from executive.views import run_metadata
 from skills import SkillCanceled, SkillContext, SkillError, SkillRegistry, skill_status
 
@@ -483,7 +484,9 @@ class Operation:
     # -- skills --------------------------------------------------------------------------------
 
     def start_call(self, call: SkillCall) -> None:
-        context = SkillContext(call_id=call.call_id, skill_id=call.skill_id)
+        context = SkillContext(
+            call_id=call.call_id, skill_id=call.skill_id, resources=bound_handles(self.state, call)
+        )
         if self._drives_world(call.skill_id):
             assert self._world is not None
             context.world = self._world.current()

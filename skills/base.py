@@ -11,7 +11,7 @@ from __future__ import annotations
 import asyncio
 import logging
 from abc import ABC, abstractmethod
-from collections.abc import Awaitable, Callable
+from collections.abc import Awaitable, Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -59,6 +59,8 @@ class SkillContext:
     sleep_fn: Callable[[float], Awaitable[None]] = asyncio.sleep
     # The simulated world of the operation (a `sim.World`), for skills that move it.
     world: Any = None
+    # The resource handles bound for this call, by the skill's slot (wire contract §5.16).
+    resources: Mapping[str, str] = field(default_factory=dict)
 
     async def sleep(self, seconds: float) -> None:
         """Wait `seconds`, or raise SkillCanceled as soon as cancellation is requested."""

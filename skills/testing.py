@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import asyncio
 
-from google.protobuf import duration_pb2
+from google.protobuf import duration_pb2, wrappers_pb2
 from google.protobuf.message import Message
 
 from skills.base import Skill, SkillContext
@@ -27,5 +27,18 @@ class StubbornSkill(Skill):
         await asyncio.sleep(seconds)  # deliberately not context.sleep: no cancel check
 
 
+class ResourcesSkill(Skill):
+    """Returns the resource handles bound for its call: what a skill that drives a resource
+    would be told to use (tests check the binding with it)."""
+
+    id = "executive.test.resources"
+    description = "Returns its call's resource handles as 'slot=handle' pairs, sorted."
+    return_type = wrappers_pb2.StringValue
+
+    async def execute(self, parameters: Message | None, context: SkillContext) -> Message:
+        pairs = ",".join(f"{slot}={handle}" for slot, handle in sorted(context.resources.items()))
+        return wrappers_pb2.StringValue(value=pairs)
+
+
 def test_skills() -> list[Skill]:
-    return [StubbornSkill()]
+    return [StubbornSkill(), ResourcesSkill()]

@@ -8,6 +8,7 @@ from executive_pb.executive.v1 import sim_pb2_grpc as pb_grpc
 from google.rpc import code_pb2
 
 from executive.errors import InvalidRequestError, PreconditionError
+from executive.resources import CELL_RESOURCES
 from executive.service.errors import translate_errors
 from executive.world import WorldHost
 from sim.scene import SceneError, SceneExistsError
@@ -38,6 +39,16 @@ class WorldServicer(pb_grpc.WorldServicer):
         self, request: pb.ListScenesRequest, context: grpc.aio.ServicerContext
     ) -> pb.ListScenesResponse:
         return pb.ListScenesResponse(scenes=self.host.scenes())
+
+    @translate_errors
+    async def ListResources(
+        self, request: pb.ListResourcesRequest, context: grpc.aio.ServicerContext
+    ) -> pb.ListResourcesResponse:
+        return pb.ListResourcesResponse(
+            resources=[
+                pb.CellResource(name=r.name, description=r.description) for r in CELL_RESOURCES
+            ]
+        )
 
     @translate_errors
     async def SaveScene(

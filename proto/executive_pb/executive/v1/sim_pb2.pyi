@@ -307,3 +307,21 @@ class SaveSceneResponse(_message.Message):
     scene: SceneInfo
     path: str
     def __init__(self, scene: _Optional[_Union[SceneInfo, _Mapping]] = ..., path: _Optional[str] = ...) -> None: ...
+
+class ListResourcesRequest(_message.Message):
+    __slots__ = ()
+    def __init__(self) -> None: ...
+
+class CellResource(_message.Message):
+    __slots__ = ("name", "description")
+    NAME_FIELD_NUMBER: _ClassVar[int]
+    DESCRIPTION_FIELD_NUMBER: _ClassVar[int]
+    name: str
+    description: str
+    def __init__(self, name: _Optional[str] = ..., description: _Optional[str] = ...) -> None: ...
+
+class ListResourcesResponse(_message.Message):
+    __slots__ = ("resources",)
+    RESOURCES_FIELD_NUMBER: _ClassVar[int]
+    resources: _containers.RepeatedCompositeFieldContainer[CellResource]
+    def __init__(self, resources: _Optional[_Iterable[_Union[CellResource, _Mapping]]] = ...) -> None: ...

@@ -54,6 +54,11 @@ class WorldStub:
                 request_serializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.SaveSceneRequest.SerializeToString,
                 response_deserializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.SaveSceneResponse.FromString,
                 _registered_method=True)
+        self.ListResources = channel.unary_unary(
+                '/executive.v1.World/ListResources',
+                request_serializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.ListResourcesRequest.SerializeToString,
+                response_deserializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.ListResourcesResponse.FromString,
+                _registered_method=True)
 
 
 class WorldServicer:
@@ -84,6 +89,14 @@ class WorldServicer:
         context.set_details('Method not implemented!')
         raise NotImplementedError('Method not implemented!')
 
+    def ListResources(self, request, context):
+        """The cell's resources: the handles StartOperationRequest.resources and BehaviorCall.resources
+        name (wire contract §5.23).
+        """
+        context.set_code(grpc.StatusCode.UNIMPLEMENTED)
+        context.set_details('Method not implemented!')
+        raise NotImplementedError('Method not implemented!')
+
 
 def add_WorldServicer_to_server(servicer, server):
     rpc_method_handlers = {
@@ -106,6 +119,11 @@ def add_WorldServicer_to_server(servicer, server):
                     servicer.SaveScene,
                     request_deserializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.SaveSceneRequest.FromString,
                     response_serializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.SaveSceneResponse.SerializeToString,
+            ),
+            'ListResources': grpc.unary_unary_rpc_method_handler(
+                    servicer.ListResources,
+                    request_deserializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.ListResourcesRequest.FromString,
+                    response_serializer=executive__pb_dot_executive_dot_v1_dot_sim__pb2.ListResourcesResponse.SerializeToString,
             ),
     }
     generic_handler = grpc.method_handlers_generic_handler(
@@ -216,6 +234,33 @@ class World:
             '/executive.v1.World/SaveScene',
             executive__pb_dot_executive_dot_v1_dot_sim__pb2.SaveSceneRequest.SerializeToString,
             executive__pb_dot_executive_dot_v1_dot_sim__pb2.SaveSceneResponse.FromString,
+            options,
+            channel_credentials,
+            insecure,
+            call_credentials,
+            compression,
+            wait_for_ready,
+            timeout,
+            metadata,
+            _registered_method=True)
+
+    @staticmethod
+    def ListResources(request,
+            target,
+            options=(),
+            channel_credentials=None,
+            call_credentials=None,
+            insecure=False,
+            compression=None,
+            wait_for_ready=None,
+            timeout=None,
+            metadata=None):
+        return grpc.experimental.unary_unary(
+            request,
+            target,
+            '/executive.v1.World/ListResources',
+            executive__pb_dot_executive_dot_v1_dot_sim__pb2.ListResourcesRequest.SerializeToString,
+            executive__pb_dot_executive_dot_v1_dot_sim__pb2.ListResourcesResponse.FromString,
             options,
             channel_credentials,
             insecure,
