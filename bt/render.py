@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 from bt.model import BehaviorTree, TreeIndex
+from bt.resources import call_handles
 from bt.state import PROCESS_SCOPE, NodeState, TreeState
 
 TreeState_ = BehaviorTree  # the enum lives on the message: BehaviorTree.State
@@ -22,7 +25,11 @@ _TREE_STATE = {
 
 
 def render_tree(
-    tree: BehaviorTree, state: TreeState, *, process_tree_state: int | None = None
+    tree: BehaviorTree,
+    state: TreeState,
+    *,
+    process_tree_state: int | None = None,
+    bound: Mapping[str, str] | None = None,
 ) -> BehaviorTree:
     """A copy of `tree` with node, condition and tree states from `state`.
 
@@ -31,6 +38,8 @@ def render_tree(
         state: the folded execution state.
         process_tree_state: the process tree's own `state` (derived from the operation state
             by the caller); sub-trees and condition trees report their root node's state.
+        bound: the run's binding of resource slots to handles; a running call shows its
+            resolved handles in `resources_current`.
     """
     shown = BehaviorTree()
     shown.CopyFrom(tree)
@@ -55,6 +64,10 @@ def render_tree(
                 node.task.state = rt.task_state  # type: ignore[assignment]
             else:
                 node.task.ClearField("state")
+            call = state.calls.get(rt.call_id) if rt.call_id else None
+            if call is not None and call.in_flight:
+                behavior = node.task.call_behavior
+                behavior.resources_current.update(call_handles(behavior, bound or {}))
         for path, cond in info.all_conditions.items():
             known = state.conditions.get((key[0], key[1], path))
             if known is None:

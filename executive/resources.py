@@ -17,8 +17,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Final
 
-from executive_pb.intrinsic.executive import behavior_call_pb2
-
+from bt.resources import call_handles
 from bt.signature import TreeSignature
 from executive.errors import InvalidRequestError
 
@@ -81,18 +80,6 @@ def bind(
             )
         bound[slot] = slot
     return bound
-
-
-def call_handles(call: behavior_call_pb2.BehaviorCall, bound: Mapping[str, str]) -> dict[str, str]:
-    """The handles of one call, by the skill's slot: a handle as named, a reference resolved
-    through the run's binding (`bound`, from `OperationStarted.resources`)."""
-    out: dict[str, str] = {}
-    for slot, spec in call.resources.items():
-        if spec.WhichOneof("resource_specification_type") == "handle":
-            out[slot] = spec.handle
-        elif spec.reference in bound:
-            out[slot] = bound[spec.reference]
-    return out
 
 
 def bound_handles(s: OperationState, call: SkillCall) -> dict[str, str]:

@@ -42,7 +42,10 @@ def run_metadata(s: OperationState) -> RunMetadata:
     """The full RunMetadata of an operation (a pure function of its state)."""
     tree_state = TREE_STATE[s.state]
     md = RunMetadata(operation_state=s.state, behavior_tree_state=tree_state)
-    md.behavior_tree.CopyFrom(render_tree(s.tree, s.run, process_tree_state=tree_state))
+    bound = s.started.resources if s.started is not None else None
+    md.behavior_tree.CopyFrom(
+        render_tree(s.tree, s.run, process_tree_state=tree_state, bound=bound)
+    )
     if s.started is not None:
         md.execution_mode = s.execution_mode
         md.simulation_mode = s.started.simulation_mode

@@ -13,11 +13,11 @@ from executive_pb.executive.v1 import sim_pb2, sim_pb2_grpc
 from executive_pb.intrinsic.skills import skills_pb2
 from google.protobuf import text_format
 
-from executive.client import state_of
+from executive.client import metadata_of, state_of
 from executive.runtime import ServeConfig
 from tests.conftest import BehaviorTree, Cell, task
 from tests.executive.test_operator_controls import stream_events
-from tests.trees import S, blackboard_value, py, seq
+from tests.trees import S, blackboard_value, node, py, seq, state
 
 
 def tree_with_slots(*slots: str, calls: str) -> BehaviorTree:
@@ -137,3 +137,25 @@ def test_without_a_cell_no_resource_is_available(no_sim: Cell) -> None:
         no_sim.client.start(op.name, resources={"robot": "arm"})
     assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
     assert "(available: none)" in err.value.details()
+
+
+def test_a_running_call_shows_its_handles_in_resources_current(cell: Cell) -> None:
+    waiting = task(
+        "executive.wait",
+        name="moving",
+        params="[type.googleapis.com/google.protobuf.Duration] { seconds: 30 }",
+        extra='resources { key: "motion" value { reference: "robot" } } '
+        'resources { key: "tool" value { handle: "gripper" } }',
+    )
+    op = cell.client.create(tree_with_slots("robot", calls=waiting))
+    cell.client.start(op.name, resources={"robot": "arm"})
+
+    def call_of(o):  # type: ignore[no-untyped-def]
+        return node(metadata_of(o), "moving").task.call_behavior
+
+    running = cell.client.wait_for(op.name, lambda o: state(metadata_of(o), "moving") == "RUNNING")
+    assert dict(call_of(running).resources_current) == {"motion": "arm", "tool": "gripper"}
+    cell.client.cancel(op.name)
+    done = cell.client.wait_stopped(op.name, timeout=10)
+    assert state_of(done) == S.CANCELED
+    assert not call_of(done).resources_current  # shown only while the call runs
