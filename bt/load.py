@@ -14,12 +14,14 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from executive_pb.intrinsic.executive.behavior_call_pb2 import BehaviorCall
+from google.protobuf.message import DecodeError
 from google.protobuf.unknown_fields import UnknownFieldSet
 
 from bt.cel import CelError, compile_condition, compile_expression
 from bt.model import BehaviorTree, Condition, Node, node_kind, own_conditions, slot_children
 from bt.paths import PathError, parse_path
 from bt.signature import SignatureError, signature_of
+from bt.values import UnresolvableTypeError, duration_problem, unpack
 
 TREE_ID_PATTERN = re.compile(r"[a-zA-Z0-9][a-zA-Z0-9_-]*")
 MAX_NODES = 10_000
@@ -223,6 +225,20 @@ class _Loader:
             expected = wanted or "no parameters"
             raise self._error(
                 f"skill {call.skill_id!r} takes {expected}, the parameters are {given}",
+                tree_id,
+                node,
+            )
+        if given:
+            try:
+                unpack(call.parameters)
+            except (UnresolvableTypeError, DecodeError) as exc:
+                raise self._error(
+                    f"parameters: do not parse as {given}: {exc}", tree_id, node
+                ) from exc
+        timeout = call.skill_execution_options.execute_timeout
+        if problem := duration_problem(timeout):  # unset is 0 s: valid
+            raise self._error(
+                f"skill_execution_options.execute_timeout: not a valid Duration: {problem}",
                 tree_id,
                 node,
             )

@@ -38,6 +38,37 @@ ACTIVE_NODE_STATES = frozenset(
     }
 )
 
+# Every (from, to) a NodeStateChanged of the engine may carry (wire contract §5.17, as the
+# engine reads it). A reset (NodeChildrenReset, ResetOperation) puts a node back to ACCEPTED
+# without a transition; recovery fast-forwarding (bt/fast_forward.py) is not covered here.
+NODE_TRANSITIONS: frozenset[tuple[int, int]] = frozenset(
+    {
+        (NodeState.ACCEPTED, NodeState.SELECTED),
+        (NodeState.SELECTED, NodeState.EVALUATING_CONDITION),
+        (NodeState.SELECTED, NodeState.RUNNING),
+        # A disabled node finishes with its disabled result without running.
+        (NodeState.SELECTED, NodeState.SUCCEEDED),
+        (NodeState.SELECTED, NodeState.FAILED),
+        (NodeState.EVALUATING_CONDITION, NodeState.RUNNING),
+        # Unsatisfied (FAILED_CONDITION) or a condition that could not be evaluated.
+        (NodeState.EVALUATING_CONDITION, NodeState.FAILED),
+        # A condition tree canceled while it was being evaluated.
+        (NodeState.EVALUATING_CONDITION, NodeState.CANCELED),
+        (NodeState.RUNNING, NodeState.SUCCEEDED),
+        (NodeState.RUNNING, NodeState.FAILED),
+        (NodeState.RUNNING, NodeState.CANCELING),
+        # A skill that reports itself canceled, without a cancel request.
+        (NodeState.RUNNING, NodeState.CANCELED),
+        (NodeState.RUNNING, NodeState.SUSPENDED),
+        (NodeState.SUSPENDED, NodeState.RUNNING),
+        (NodeState.CANCELING, NodeState.CANCELED),
+        # The node finished before the cancellation reached it (a skill that returned anyway,
+        # a composite whose last child finished).
+        (NodeState.CANCELING, NodeState.SUCCEEDED),
+        (NodeState.CANCELING, NodeState.FAILED),
+    }
+)
+
 
 @dataclass(slots=True)
 class NodeRuntime:
@@ -80,6 +111,7 @@ class SkillCall:
     result: any_pb2.Any | None = None
     status: ExtendedStatus | None = None
     timed_out: bool = False
+    attempt: int = 1  # re-runs of an interrupted call (SkillCallRetried) count up
 
     @property
     def in_flight(self) -> bool:
@@ -99,6 +131,10 @@ class TreeState:
     # means the next node selected becomes the scope.
     step_over: NodeKey | None = None
     step_over_pending: bool = False
+    # Calls started over the stream's whole life, resets included: call ids are numbered
+    # from it, so an id is never reused and a late result of a call from before a reset
+    # cannot be taken for a new call's.
+    calls_started: int = 0
 
     @classmethod
     def initial(cls, index: TreeIndex) -> TreeState:
@@ -171,6 +207,7 @@ def _call_started(state: TreeState, index: TreeIndex, e: ev.SkillCallStarted) ->
     params = any_pb2.Any()
     params.CopyFrom(e.parameters)
     state.calls[e.call_id] = SkillCall(e.call_id, key, e.skill_id, params)
+    state.calls_started += 1
     rt = state.nodes[key]
     rt.call_id = e.call_id
     rt.task_state = TaskState.RUNNING

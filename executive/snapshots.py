@@ -13,8 +13,8 @@ from google.protobuf import timestamp_pb2
 from eventstore import ANY_VERSION, Recorder
 from executive import codec
 from executive.errors import OperationNotFoundError
+from executive.streams import SNAPSHOT_STREAM
 
-SNAPSHOT_STREAM = "blackboard-snapshots"
 MAX_PAGE = 200
 # The code upstream's client takes (with severity INFO) for "snapshot restored, nothing to
 # report" (wire contract §5.20); we use it for nothing else.

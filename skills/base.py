@@ -61,6 +61,8 @@ class SkillContext:
     world: Any = None
     # The resource handles bound for this call, by the skill's slot (wire contract §5.16).
     resources: Mapping[str, str] = field(default_factory=dict)
+    # 1 for a call's first invocation; more when an interrupted call runs again.
+    attempt: int = 1
 
     async def sleep(self, seconds: float) -> None:
         """Wait `seconds`, or raise SkillCanceled as soon as cancellation is requested."""

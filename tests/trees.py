@@ -285,3 +285,10 @@ def _sessionless_status(status: ExtendedStatus) -> None:
         status.related_to.log_context.ClearField("executive_session_id")
     for cause in status.context:
         _sessionless_status(cause)
+
+
+def selector(*branches: tuple[str | None, str], name: str = "pick") -> str:
+    text = " ".join(
+        f"branches {{ {f'condition {{ {c} }}' if c else ''} node {n} }}" for c, n in branches
+    )
+    return f'{{ name: "{name}" selector {{ {text} }} }}'

@@ -13,10 +13,10 @@ from executive_pb.intrinsic.logging import context_pb2, error_report_pb2
 from google.protobuf import field_mask_pb2
 from google.rpc import code_pb2
 
-from eventstore import open_sqlite
 from executive import codec
 from executive.client import metadata_of
-from executive.operation import AT_REST_STREAM
+from executive.streams import AT_REST_STREAM
+from migrations import open_sqlite
 from tests.conftest import NOOP, Cell, fail, tree
 from tests.executive.test_operator_controls import stream_events
 from tests.trees import ExtendedStatus, RunMetadata, decorate, noop, par, root, run, seq
