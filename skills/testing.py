@@ -28,6 +28,19 @@ class StubbornSkill(Skill):
         await asyncio.sleep(seconds)  # deliberately not context.sleep: no cancel check
 
 
+class ResourcesSkill(Skill):
+    """Returns the resource handles bound for its call: what a skill that drives a resource
+    would be told to use (tests check the binding with it)."""
+
+    id = "executive.test.resources"
+    description = "Returns its call's resource handles as 'slot=handle' pairs, sorted."
+    return_type = wrappers_pb2.StringValue
+
+    async def execute(self, parameters: Message | None, context: SkillContext) -> Message:
+        pairs = ",".join(f"{slot}={handle}" for slot, handle in sorted(context.resources.items()))
+        return wrappers_pb2.StringValue(value=pairs)
+
+
 class CountingSkill(Skill):
     """Counts its invocations where a crash of the executive cannot undo them: it appends
     `call_id attempt` to the file its parameter names, then takes half a second."""
@@ -69,4 +82,4 @@ class DeafSkill(Skill):
 
 
 def test_skills() -> list[Skill]:
-    return [StubbornSkill(), CountingSkill(), DeafSkill()]
+    return [StubbornSkill(), CountingSkill(), DeafSkill(), ResourcesSkill()]

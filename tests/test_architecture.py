@@ -200,6 +200,10 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "executive.codec",
             "executive.any_types",
             "executive.errors",
+            "executive.error_reports",
+            "executive.log_context",
+            "executive.resources",
+            "executive.world_ids",
         ),
     ),
 )
