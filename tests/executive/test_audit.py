@@ -114,7 +114,12 @@ def test_time_travel_shows_exactly_what_get_operation_showed_then(cell: Cell) ->
             )
         ).values
         again = metadata_of(cell.client.get(op.name))
-        if head(cell.db) == before and got == again:
+        # A view may lag the log by one commit for a moment (the append has returned to the
+        # writer, the operation has not folded it yet): take only samples that stayed the
+        # same, log and views, for a while (the run waits in its skills most of the time).
+        time.sleep(0.03)
+        settled = metadata_of(cell.client.get(op.name))
+        if head(cell.db) == before and got == again == settled:
             samples.append((before, got, blackboard_of(values)))
         if got.operation_state == S.SUCCEEDED:
             break
