@@ -8,6 +8,8 @@ __all__ = [
     "model",
     "paths",
     "render",
+    "resources",
+    "signature",
     "state",
     "status",
     "values",
