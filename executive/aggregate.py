@@ -400,6 +400,8 @@ def _check_start_options(
     s: OperationState, req: executive_service_pb2.StartOperationRequest
 ) -> list[tuple[str, int]]:
     """Refuse options that are wrong for this operation; the recovery nodes, as keys."""
+    for option in ("execution_mode", "simulation_mode", "skill_trace_handling"):
+        _check_enum(req, option)
     if req.HasField("start_tree_id") != req.HasField("start_node_id"):
         raise InvalidRequestError("start_tree_id and start_node_id must be given together")
     if req.HasField("start_tree_id"):
@@ -428,6 +430,14 @@ def _check_start_options(
     return targets
 
 
+def _check_enum(request: Message, field_name: str) -> None:
+    """Refuse a number the field's enum does not define (open enums carry any number)."""
+    enum = request.DESCRIPTOR.fields_by_name[field_name].enum_type
+    value = getattr(request, field_name)
+    if value not in enum.values_by_number:
+        raise InvalidRequestError(f"{field_name}: {value} is not a {enum.full_name}")
+
+
 def decide_suspend(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Message]:
     require(s, "SuspendOperation")
     return [transition(s, S.SUSPENDING, at, reason="SuspendOperation")]
@@ -439,6 +449,7 @@ def decide_resume(
     at: timestamp_pb2.Timestamp,
 ) -> list[Message]:
     require(s, "ResumeOperation")
+    _check_enum(req, "mode")
     Mode = executive_service_pb2.ResumeOperationRequest.ResumeMode
     step_wise = s.execution_mode == ExecutionMode.EXECUTION_MODE_STEP_WISE
     if req.mode in (Mode.STEP, Mode.NEXT) and not step_wise:

@@ -267,3 +267,24 @@ def test_a_blackboard_value_that_does_not_parse_is_refused_and_recorded(cell: Ce
     records = [codec.decode(r) for r in asyncio.run(_stream(cell, f"operation-{op.name}"))]
     refused = [r for r in records if isinstance(r, ev.CommandRecorded) and not r.accepted]
     assert [r.command for r in refused] == ["UpdateBlackboardValue"] * 2
+
+
+@pytest.mark.parametrize(
+    ("option", "enum"),
+    [
+        ("simulation_mode", "intrinsic_proto.executive.SimulationMode"),
+        ("execution_mode", "intrinsic_proto.executive.ExecutionMode"),
+        ("skill_trace_handling", "SkillTraceHandling"),
+    ],
+)
+def test_start_with_an_unknown_enum_number_is_invalid_argument(
+    cell: Cell, option: str, enum: str
+) -> None:
+    """An unknown simulation_mode was accepted, and the run then FAILED building the world
+    (an error with a traceback in the server's log); unknown modes are refused up front."""
+    op = cell.client.create(tree(f'tree_id: "t" root {NOOP}'))
+    with pytest.raises(grpc.RpcError) as err:
+        cell.client.stub.StartOperation(pb.StartOperationRequest(name=op.name, **{option: 99}))
+    assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+    assert f"{option}: 99 is not a " in err.value.details() and enum in err.value.details()
+    assert cell.client.list()[0].metadata == op.metadata  # still ACCEPTED, untouched

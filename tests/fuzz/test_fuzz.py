@@ -20,10 +20,11 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from executive_pb.executive.v1 import audit_pb2, sim_pb2
+from executive_pb.executive.v1 import audit_pb2
 from executive_pb.intrinsic.executive import (
     behavior_tree_pb2,
     blackboard_service_pb2,
+    executive_execution_mode_pb2,
     executive_service_pb2,
 )
 from google.longrunning import operations_pb2
@@ -66,6 +67,7 @@ SERVICES = {
 AIMED = (EXECUTIVE, BLACKBOARD, "executive.v1.Audit")
 
 BehaviorTree = behavior_tree_pb2.BehaviorTree
+SimulationMode = executive_execution_mode_pb2.SimulationMode
 
 
 def fuzz_settings(share: str) -> settings:
@@ -124,7 +126,6 @@ RUN_TREES = st.one_of(
     st.just(f"root {seq(log('a', into='a'), wait(0.05), log('b', into='b'))}"),
     st.just(f"root {SIM_PICK}"),
 )
-START_MODES = st.sampled_from([sim_pb2.WORLD_MODE_FAST_PREVIEW, 0])
 
 
 # -- every RPC is there -------------------------------------------------------------------------
@@ -155,7 +156,9 @@ def test_random_messages_to_every_rpc(fuzz: FuzzClient) -> None:
         fuzz.refresh()
         method = data.draw(_method(fuzz), label="method")
         request = data.draw(strategies.of(method.input), label="request")
-        _judge(fuzz, method, request, b"")
+        mode, index = data.draw(st.integers(0, 2)), data.draw(st.integers(0, 20))
+        live = fuzz.vocab.string("operation", index)
+        _judge(fuzz, method, blend(request, live, mode, index), b"")
 
     one()
 
@@ -195,6 +198,30 @@ def aim(request: Message, name: str) -> Message:
     return request
 
 
+def blend(random: Message, name: str, mode: int, index: int) -> Message:
+    """What a valid-ish step sends: the random request as it is (mode 0), aimed at the run
+    (1), or a request aimed at the run with one field taken from the random one (2: one wrong
+    field in an otherwise fine request reaches deeper than many)."""
+    if mode == 0:
+        return random
+    if mode == 1:
+        return aim(random, name)
+    base = aim(type(random)(), name)
+    present = [f for f, _ in random.ListFields() if f.name not in ("name", "operation_name")]
+    if present:
+        field = present[index % len(present)]
+        if field.message_type is not None and field.message_type.GetOptions().map_entry:
+            getattr(base, field.name).MergeFrom(getattr(random, field.name))
+        elif field.is_repeated:
+            getattr(base, field.name).extend(getattr(random, field.name))
+        elif field.type == field.TYPE_MESSAGE:
+            getattr(base, field.name).CopyFrom(getattr(random, field.name))
+            aim(base, name)  # a copied message with an operation_name is aimed again
+        else:
+            setattr(base, field.name, getattr(random, field.name))
+    return base
+
+
 def _nodes(node: BehaviorTree.Node) -> Iterator[BehaviorTree.Node]:
     """`node` and every node below it, through any field (children, tries, do, then...)."""
     yield node
@@ -215,7 +242,9 @@ def _nodes(node: BehaviorTree.Node) -> Iterator[BehaviorTree.Node]:
 def test_valid_ish_runs_with_random_commands(fuzz: FuzzClient) -> None:
     strategies = MessageStrategies(fuzz.vocab, depth=3)
     commands = _method(fuzz, *AIMED).flatmap(
-        lambda m: st.tuples(st.just(m), strategies.of(m.input), st.booleans())
+        lambda m: st.tuples(
+            st.just(m), strategies.of(m.input), st.integers(0, 2), st.integers(0, 20)
+        )
     )
     start = fuzz.by_path[f"/{EXECUTIVE}/StartOperation"]
     create = fuzz.by_path[f"/{EXECUTIVE}/CreateOperation"]
@@ -225,7 +254,7 @@ def test_valid_ish_runs_with_random_commands(fuzz: FuzzClient) -> None:
         text=RUN_TREES,
         mutation=st.one_of(st.none(), strategies.of(BehaviorTree.Node.DESCRIPTOR, depth=2)),
         where=st.integers(0, 20),
-        random_start=st.booleans(),
+        start_mode=st.integers(0, 2),
         start_request=strategies.of(start.input),
         steps=st.lists(commands, max_size=RUN_COMMANDS),
     )
@@ -233,7 +262,7 @@ def test_valid_ish_runs_with_random_commands(fuzz: FuzzClient) -> None:
         text: str,
         mutation: Message | None,
         where: int,
-        random_start: bool,
+        start_mode: int,
         start_request: Message,
         steps: list[tuple],
     ) -> None:
@@ -246,14 +275,15 @@ def test_valid_ish_runs_with_random_commands(fuzz: FuzzClient) -> None:
         _judge(fuzz, create, request, b"")
         created = fuzz.cell.client.list()
         name = created[0].name if created else "no-operation"
-        if not random_start:
-            start_request = executive_service_pb2.StartOperationRequest()
+        request = blend(start_request, name, start_mode, where)
+        if start_mode == 0:  # a plain start instead: the run must run
+            request = executive_service_pb2.StartOperationRequest(name=name)
             if "sim." in text:
-                start_request.simulation_mode = sim_pb2.WORLD_MODE_FAST_PREVIEW
-        _judge(fuzz, start, aim(start_request, name), b"")
-        for method, command, aimed in steps:
+                request.simulation_mode = SimulationMode.SIMULATION_MODE_FAST_PREVIEW
+        _judge(fuzz, start, request, b"")
+        for method, command, mode, index in steps:
             fuzz.refresh()
-            _judge(fuzz, method, aim(command, name) if aimed else command, b"")
+            _judge(fuzz, method, blend(command, name, mode, index), b"")
 
     one()
 
