@@ -28,10 +28,11 @@ from grpc_reflection.v1alpha.proto_reflection_descriptor_database import (
 )
 
 from bt.model import TreeIndex
-from eventstore import open_sqlite, verify
+from eventstore import verify
 from executive import codec, lifecycle
 from executive.client import metadata_of, state_of
 from executive.runtime import ServeConfig
+from migrations import open_sqlite
 from sim.scene import SCENES_DIR
 from tests.conftest import Cell
 from tests.executive.test_lifecycle_properties import LogReader, assert_walk, decode_all

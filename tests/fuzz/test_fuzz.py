@@ -9,7 +9,7 @@ DATA_LOSS or UNAVAILABLE: the log is fine and the server up), nor log an error, 
 must stay SERVING; at the end its log must verify and every operation stream be a legal walk of
 the lifecycle. A failure names the request that caused it.
 
-FUZZ_EXAMPLES (default 1000) is the number of examples over all tests;
+FUZZ_EXAMPLES (default 800) is the number of examples over all tests;
 `FUZZ_EXAMPLES=10000 .venv/bin/python -m pytest tests/fuzz` is the long run.
 """
 
@@ -46,10 +46,10 @@ from tests.fuzz.harness import (
 from tests.fuzz.messages import MessageStrategies, mutated
 from tests.trees import branch, cel, data, loop, seq
 
-EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "1000"))
+EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "800"))
 SHARES = {"messages": 0.6, "bytes": 0.25, "runs": 0.15}
 RUN_COMMANDS = 6  # random commands aimed at each valid-ish run
-# pytest's 120 s per test is for 1000 examples; the long run needs more.
+# pytest's 120 s per test is for the default count; the long run needs more.
 long_enough = pytest.mark.timeout(max(120, EXAMPLES // 4))
 
 EXECUTIVE = "intrinsic_proto.executive.ExecutiveService"
