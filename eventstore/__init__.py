@@ -2,7 +2,8 @@
 
 The package knows nothing of operations or protobuf: an event is a type name and bytes.
 :mod:`eventstore.recorder` defines the interface, :func:`open_sqlite` opens the SQLite
-backend::
+backend, :func:`open_postgres` the PostgreSQL one, and :func:`open_store` either from a
+path or a URL::
 
     async with await open_sqlite("executive.db") as store:
         await store.append("op-1", [NewEvent("op.Created", b"...")], NO_STREAM)
@@ -13,7 +14,9 @@ Every event is hash-chained to the previous one of the log and of its stream
 """
 
 from .audit import Problem, VerifyReport, read_head_file, verify
+from .backends import describe_location, is_database_url, open_store
 from .chain import GENESIS, Head
+from .postgres import PostgresRecorder, open_postgres
 from .recorder import (
     ANY_VERSION,
     NO_STREAM,
@@ -41,6 +44,7 @@ __all__ = [
     "Head",
     "HeadMismatchError",
     "NewEvent",
+    "PostgresRecorder",
     "Problem",
     "Recorder",
     "SQLRecorder",
@@ -52,7 +56,11 @@ __all__ = [
     "StoredEvent",
     "VerifyReport",
     "WriterStats",
+    "describe_location",
+    "is_database_url",
+    "open_postgres",
     "open_sqlite",
+    "open_store",
     "read_head_file",
     "verify",
 ]

@@ -31,6 +31,7 @@ __all__ = [
     "CoreWriteSession",
     "DriverThreadSession",
     "Row",
+    "SharedWriteSession",
     "StreamHead",
     "WriteSession",
     "WriteSessionFactory",
@@ -103,6 +104,31 @@ class DriverThreadSession(Protocol):
         Raises:
             sqlalchemy.exc.SQLAlchemyError: Nothing of the rows is in the database.
         """
+        ...
+
+
+@runtime_checkable
+class SharedWriteSession(WriteSession, Protocol):
+    """A :class:`WriteSession` on a log that other writers may append to as well (other
+    executives, other processes on one PostgreSQL database).
+
+    The writer's caches are then only hints: every batch first takes the log's append
+    lock in its own transaction (:meth:`lock`) and learns the head as it is under that
+    lock; if another writer moved it, the writer drops its caches. ``load`` and
+    ``commit`` then run in that same transaction, so the seqs and the previous hash the
+    batch is planned from cannot change before it commits.
+    """
+
+    async def lock(self) -> Head:
+        """Begin the batch's transaction, take the log's append lock, return the head.
+
+        Raises:
+            sqlalchemy.exc.SQLAlchemyError: The database failed (nothing is held).
+        """
+        ...
+
+    async def rollback(self) -> None:
+        """End the transaction :meth:`lock` began without writing (a batch of rejects)."""
         ...
 
 

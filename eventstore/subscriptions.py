@@ -12,6 +12,10 @@ Correctness argument (no event skipped or repeated):
 * Pushed events are buffered up to a cap. A subscriber that falls behind by more than
   the cap drops its buffer and catches up from the table, so the writer never waits
   for, nor buffers without bound for, a slow consumer.
+* Events another writer commits (several stores on one PostgreSQL database) are never
+  pushed: the backend calls :meth:`SubscriptionHub.committed_elsewhere` once it learns
+  of such a commit, and every subscriber catches up from the table. Seqs still commit in
+  seq order there (the backend serialises appends), so a table read never skips one.
 """
 
 from __future__ import annotations
@@ -53,6 +57,12 @@ class _Subscriber:
             self.buffer.extend(batch)
         self.wakeup.set()
 
+    def catch_up(self) -> None:
+        """Read from the table next: it holds events that were not pushed."""
+        self.buffer.clear()
+        self.must_catch_up = True
+        self.wakeup.set()
+
     def close(self) -> None:
         """End the subscription at its next step."""
         self.closed = True
@@ -87,6 +97,13 @@ class SubscriptionHub:
         """Hand a just-committed batch (in seq order) to every subscriber."""
         for subscriber in self._subscribers:
             subscriber.push(batch)
+
+    def committed_elsewhere(self) -> None:
+        """Another writer committed events that are not published here (several stores
+        on one PostgreSQL database): every subscriber reads them from the table, which
+        already holds them (whoever calls this learnt of the commit after it)."""
+        for subscriber in self._subscribers:
+            subscriber.catch_up()
 
     def close(self) -> None:
         """End every subscription; later ones end at once."""

@@ -23,10 +23,13 @@ Where batches run depends on the session (:mod:`eventstore.session`):
 * any other :class:`~eventstore.session.WriteSession` is driven by a task on the loop
   that awaits the session's ``commit``.
 
-The writer assigns ``seq`` itself from the last committed seq, so it must be the only
-writer of its database: one store per database file (or PostgreSQL database) at a time.
-A second writer would not corrupt anything (the primary key and the unique
-``(stream, version)`` constraint reject its rows) but its appends would fail.
+The writer assigns ``seq`` itself from the last committed seq. With a plain
+:class:`~eventstore.session.WriteSession` it trusts its caches, so it must be the only
+writer of its database (one store per SQLite file): a second writer would not corrupt
+anything (the primary key and the unique ``(stream, version)`` constraint reject its
+rows) but its appends would fail. A :class:`~eventstore.session.SharedWriteSession`
+(PostgreSQL) takes the log's lock at the start of every batch's transaction and tells the
+writer the head found under it, so several stores may append to one database.
 """
 
 from __future__ import annotations
@@ -57,6 +60,7 @@ from .recorder import (
 from .session import (
     CoreWriteSession,
     DriverThreadSession,
+    SharedWriteSession,
     StreamHead,
     WriteSession,
     WriteSessionFactory,
@@ -425,6 +429,9 @@ class GroupCommitWriter:
                 made = await self._make_session(self._connection)
                 assert not isinstance(made, DriverThreadSession)
                 session = self._session = made
+            shared = session if isinstance(session, SharedWriteSession) else None
+            if shared is not None and await shared.lock() != self._head:
+                self._forget_caches()  # Another writer appended since our last batch.
             if (to_load := self._to_load(batch)) is not None:
                 self._take_loaded(*await session.load(to_load))
             assert self._head is not None
@@ -433,6 +440,8 @@ class GroupCommitWriter:
                 on_commit = self._on_commit
                 after = None if on_commit is None else partial(on_commit, plan.head)
                 await session.commit(plan.rows, after)
+            elif shared is not None:
+                await shared.rollback()
         except Exception as exc:
             await self._after_failure()
             self._fail(batch, append_error(exc))

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from google.protobuf.message import Message
 
-from eventstore import Recorder, open_sqlite
+from eventstore import Recorder, open_store
 from executive import codec
 from executive.aggregate import stream_name
 
@@ -18,10 +18,10 @@ async def operation_events(store: Recorder, name: str) -> list[Message]:
 
 
 def read_operation_events(db: str | Path, name: str) -> list[Message]:
-    """`operation_events` from the log file `db` (opened and closed here)."""
+    """`operation_events` from the log at `db`, a file or a URL (opened and closed here)."""
 
     async def read() -> list[Message]:
-        async with await open_sqlite(db) as store:
+        async with await open_store(db) as store:
             return await operation_events(store, name)
 
     return asyncio.run(read())

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, TypeVar
 import grpc
 from grpc_health.v1 import health
 
-from eventstore import EventStoreError, StorageError, open_sqlite, verify
+from eventstore import EventStoreError, StorageError, describe_location, open_store, verify
 from executive.application import Executive, ExecutiveConfig
 from executive.recovery import RecoveryPolicy
 from executive.service.errors import wait_for_unfinished
@@ -32,7 +32,7 @@ T = TypeVar("T")
 
 @dataclass(frozen=True)
 class ServeConfig:
-    db: Path = Path("executive.db")
+    db: Path | str = Path("executive.db")  # a SQLite file, or a postgresql+asyncpg:// URL
     listen: str = "127.0.0.1:50051"
     max_operations: int = 1
     test_skills: bool = False  # also register the misbehaving skills of skills.testing
@@ -114,20 +114,21 @@ async def start_executive(
     A log that cannot be opened, is newer than this executive or is corrupt is refused with an
     `EventStoreError` naming the file: better not to serve than to serve a wrong state.
     """
+    where = describe_location(config.db)
     try:
-        store = await open_sqlite(config.db, head_file=config.head_file)
+        store = await open_store(config.db, head_file=config.head_file)
     except EventStoreError as exc:
-        raise StorageError(f"cannot open the event log {config.db}: {exc}") from exc
+        raise StorageError(f"cannot open the event log {where}: {exc}") from exc
     if config.verify_on_start:
         try:
             report = await verify(store, page_size=5000)  # fewer round trips at start-up
         except EventStoreError as exc:
             await store.close()
-            raise StorageError(f"cannot read the event log {config.db}: {exc}") from exc
+            raise StorageError(f"cannot read the event log {where}: {exc}") from exc
         if not report.ok:
             await store.close()
             raise StorageError(
-                f"the event log {config.db} fails verification at seq {report.first_bad_seq} "
+                f"the event log {where} fails verification at seq {report.first_bad_seq} "
                 f"({report.problem}): {report.detail}; refusing to serve from it"
             )
     try:
@@ -144,7 +145,7 @@ async def start_executive(
             await app.start()
         except Exception as exc:  # an undecodable or inconsistent log: refuse, do not guess
             raise StorageError(
-                f"cannot rebuild from the event log {config.db}: {type(exc).__name__}: {exc}"
+                f"cannot rebuild from the event log {where}: {type(exc).__name__}: {exc}"
             ) from exc
         server, port, health_servicer = await build_server(app, config.listen)
         await server.start()
@@ -158,8 +159,9 @@ async def start_executive(
 async def serve(config: ServeConfig) -> None:
     """Serve until SIGINT or SIGTERM, then stop gracefully."""
     running = await start_executive(config)
-    log.info("executive serving on %s (log %s)", running.address, config.db)
-    print(f"executive serving on {running.address} (log {config.db})", flush=True)
+    where = describe_location(config.db)
+    log.info("executive serving on %s (log %s)", running.address, where)
+    print(f"executive serving on {running.address} (log {where})", flush=True)
     stop = asyncio.Event()
     loop = asyncio.get_running_loop()
     for sig in (signal.SIGINT, signal.SIGTERM):

@@ -1,4 +1,5 @@
-"""Shared fixtures: a real executive on 127.0.0.1 with a real SQLite log in tmp_path."""
+"""Shared fixtures: a real executive on 127.0.0.1 with a real log: a SQLite file in tmp_path,
+or, in tests marked ``both_backends``, also a PostgreSQL database of the test's own."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from google.protobuf import duration_pb2, text_format, wrappers_pb2
 from executive.client import ExecutiveClient
 from executive.recovery import RecoveryPolicy
 from executive.runtime import EmbeddedExecutive, ServeConfig
+from tests import pg
 
 BehaviorTree = behavior_tree_pb2.BehaviorTree
 
@@ -20,7 +22,9 @@ class Cell:
     """A running executive and a client for it; `restart()` kills nothing but the process
     state: it stops the server and starts a new one on the same log."""
 
-    def __init__(self, db: Path, max_operations: int = 1, on_recovery: str = "suspend") -> None:
+    def __init__(
+        self, db: Path | str, max_operations: int = 1, on_recovery: str = "suspend"
+    ) -> None:
         self.db = db
         self.max_operations = max_operations
         self.on_recovery = on_recovery
@@ -51,9 +55,32 @@ class Cell:
         self.embedded.stop()
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line(
+        "markers", "both_backends: run the test on a SQLite log and on a PostgreSQL one"
+    )
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    marked = metafunc.definition.get_closest_marker("both_backends") is not None
+    if marked and "log_db" in metafunc.fixturenames:
+        metafunc.parametrize("log_db", ["sqlite", "postgres"], indirect=True)
+
+
 @pytest.fixture
-def cell(tmp_path: Path) -> Iterator[Cell]:
-    c = Cell(tmp_path / "executive.db")
+def log_db(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[Path | str]:
+    """Where the test's executive keeps its log: a SQLite file, or (parametrised by
+    ``both_backends``) the URL of a PostgreSQL database made for the test."""
+    if getattr(request, "param", "sqlite") == "postgres":
+        with pg.temporary_database() as url:
+            yield url
+    else:
+        yield tmp_path / "executive.db"
+
+
+@pytest.fixture
+def cell(log_db: Path | str) -> Iterator[Cell]:
+    c = Cell(log_db)
     yield c
     c.close()
 

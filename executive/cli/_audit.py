@@ -21,9 +21,9 @@ from executive_pb.executive.v1 import audit_pb2_grpc
 from google.rpc import code_pb2
 from rich.console import RenderableType
 
-from eventstore import StoredEvent, open_sqlite
+from eventstore import StoredEvent, open_store
 from executive import audit, integrity, runs, timetravel
-from executive.cli._common import DEFAULT_LISTEN, console, errors
+from executive.cli._common import DB_HELP, DEFAULT_LISTEN, console, errors, existing_log
 from executive.errors import ExecutiveError
 
 T = TypeVar("T")
@@ -50,7 +50,8 @@ def add_source(p: argparse.ArgumentParser, *, db_default: str | None = None) -> 
     p.add_argument(
         "--db",
         default=db_default,
-        help="read this log file directly" + (" (default %(default)s)" if db_default else ""),
+        help=f"read this log directly ({DB_HELP})"
+        + (" (default %(default)s)" if db_default else ""),
     )
     p.add_argument("--server", help=f"HOST:PORT of a running executive (default {DEFAULT_LISTEN})")
 
@@ -60,7 +61,7 @@ def open_log(args: argparse.Namespace) -> Iterator[Log]:
     log: Log = (
         ServerLog(args.server or DEFAULT_LISTEN)
         if args.server or not args.db
-        else FileLog(Path(args.db))
+        else FileLog(existing_log(args.db))
     )
     try:
         yield log
@@ -117,13 +118,12 @@ class ServerLog:
 
 
 class FileLog:
-    """The log file itself, on a private event loop (the CLI is synchronous)."""
+    """The log itself (a file or a database), on a private event loop (the CLI is
+    synchronous)."""
 
-    def __init__(self, path: Path) -> None:
-        if not path.exists():  # open_sqlite would create an empty one
-            raise SystemExit(f"no event log at {path}")
+    def __init__(self, location: Path | str) -> None:
         self._loop = asyncio.new_event_loop()
-        self._store = self._loop.run_until_complete(open_sqlite(path))
+        self._store = self._loop.run_until_complete(open_store(location))
 
     def _run(self, work: Coroutine[Any, Any, T]) -> T:
         try:

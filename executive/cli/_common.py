@@ -2,20 +2,38 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from executive_pb.intrinsic.executive import behavior_tree_pb2, run_metadata_pb2
 from google.longrunning import operations_pb2
 from rich.console import Console
 
 from bt.model import NodeInfo, TreeIndex
+from eventstore import is_database_url
 from executive.client import ExecutiveClient, metadata_of
 
 S = run_metadata_pb2.RunMetadata.State
 
 DEFAULT_DB = "executive.db"
 DEFAULT_LISTEN = "127.0.0.1:50051"
+DB_HELP = "the event log: a SQLite file, or a postgresql+asyncpg://USER@HOST:PORT/DB URL"
 
 console = Console()
 errors = Console(stderr=True)
+
+
+def log_location(db: str) -> Path | str:
+    """What `--db` names: a PostgreSQL URL as it is, else a SQLite file's path."""
+    return db if is_database_url(db) else Path(db)
+
+
+def existing_log(db: str) -> Path | str:
+    """`log_location(db)`, exiting with a message if it is a file that does not exist (opening
+    would create an empty log)."""
+    location = log_location(db)
+    if isinstance(location, Path) and not location.exists():
+        raise SystemExit(f"no event log at {db}")
+    return location
 
 
 def only_operation(client: ExecutiveClient) -> str:

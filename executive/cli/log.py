@@ -9,25 +9,25 @@ import sys
 from pathlib import Path
 
 from executive.cli import log_view
-from executive.cli._common import DEFAULT_DB
+from executive.cli._common import DB_HELP, DEFAULT_DB, existing_log
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("log", help="read the event log")
     log_sub = p.add_subparsers(dest="log_command", required=True)
     e = log_sub.add_parser("export", help="write every event as a JSON line")
-    e.add_argument("--db", default=DEFAULT_DB)
+    e.add_argument("--db", default=DEFAULT_DB, help=DB_HELP)
     e.add_argument("--stream", help="only this stream (e.g. operation-NAME)")
     e.add_argument("-o", "--output", help="file to write (default: standard output)")
     e.set_defaults(handler=cmd_log_export)
     log_view.register_log(log_sub)  # show, tail
 
 
-async def _export(db: str, stream: str | None, out: object) -> int:
-    from eventstore import open_sqlite
+async def _export(db: Path | str, stream: str | None, out: object) -> int:
+    from eventstore import open_store
     from executive.codec import to_json_line
 
-    async with await open_sqlite(db) as store:
+    async with await open_store(db) as store:
         records = await store.read_stream(stream) if stream else await store.read_all()
     for record in records:
         print(json.dumps(to_json_line(record)), file=out)  # type: ignore[arg-type]
@@ -35,9 +35,8 @@ async def _export(db: str, stream: str | None, out: object) -> int:
 
 
 def cmd_log_export(args: argparse.Namespace) -> int:
-    if not Path(args.db).exists():
-        raise SystemExit(f"no event log at {args.db}")
+    db = existing_log(args.db)
     if args.output:
         with open(args.output, "w") as out:
-            return asyncio.run(_export(args.db, args.stream, out))
-    return asyncio.run(_export(args.db, args.stream, sys.stdout))
+            return asyncio.run(_export(db, args.stream, out))
+    return asyncio.run(_export(db, args.stream, sys.stdout))

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from executive.cli._common import DEFAULT_DB, console
+from executive.cli._common import DEFAULT_DB, console, existing_log
 from executive.history import read_operation_events
 from executive.runtime import EmbeddedExecutive, ServeConfig
 
@@ -21,13 +20,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 def cmd_rerun(args: argparse.Namespace) -> int:
     from executive.rerun import rerun
 
-    if not Path(args.db).exists():
-        raise SystemExit(f"no event log at {args.db}")
-    events = read_operation_events(args.db, args.operation)
+    db = existing_log(args.db)
+    events = read_operation_events(db, args.operation)
     if not events:
         raise SystemExit(f"no run {args.operation!r} in {args.db}")
     # Room for the re-run beside whatever exists in the log.
-    config = ServeConfig(db=Path(args.db), listen="127.0.0.1:0", max_operations=1_000_000)
+    config = ServeConfig(db=db, listen="127.0.0.1:0", max_operations=1_000_000)
     with EmbeddedExecutive(config) as embedded, console.status("re-running"):
         report = rerun(embedded, args.operation, events, timeout=args.timeout)
     console.print(f"re-run {report.rerun} of {report.source}: {report.steps} steps compared")

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import sys
 from collections import Counter
-from pathlib import Path
 
 from executive_pb.intrinsic.executive import (
     behavior_tree_pb2,
@@ -19,7 +18,7 @@ from rich.live import Live
 from rich.table import Table
 
 from bt.model import TreeIndex
-from executive.cli._common import DEFAULT_DB, console, describe_stop
+from executive.cli._common import DEFAULT_DB, console, describe_stop, log_location
 from executive.client import STOPPED, ExecutiveClient, metadata_of, read_tree, state_of
 from executive.runtime import EmbeddedExecutive, ServeConfig
 
@@ -158,7 +157,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             raise SystemExit("--recording needs the log: run embedded (without --server)")
         code, _ = _run_on(args.server, tree, args.timeout, args.step_wise, **_start_options(args))
         return code
-    config = ServeConfig(db=Path(args.db), listen="127.0.0.1:0")
+    config = ServeConfig(db=log_location(args.db), listen="127.0.0.1:0")
     with EmbeddedExecutive(config) as embedded:
         console.print(f"embedded executive on {embedded.address}, log {args.db}")
         code, name = _run_on(

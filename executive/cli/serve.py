@@ -6,14 +6,14 @@ import argparse
 import asyncio
 from pathlib import Path
 
-from executive.cli._common import DEFAULT_DB, DEFAULT_LISTEN
+from executive.cli._common import DB_HELP, DEFAULT_DB, DEFAULT_LISTEN, log_location
 from executive.recovery import RecoveryPolicy
 from executive.runtime import ServeConfig, serve
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("serve", help="serve the gRPC API")
-    p.add_argument("--db", default=DEFAULT_DB, help="SQLite event log (default %(default)s)")
+    p.add_argument("--db", default=DEFAULT_DB, help=DB_HELP + " (default %(default)s)")
     p.add_argument("--listen", default=DEFAULT_LISTEN, help="HOST:PORT (default %(default)s)")
     p.add_argument(
         "--max-operations",
@@ -54,7 +54,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def cmd_serve(args: argparse.Namespace) -> int:
     config = ServeConfig(
-        db=Path(args.db),
+        db=log_location(args.db),
         listen=args.listen,
         max_operations=args.max_operations,
         test_skills=args.test_skills,

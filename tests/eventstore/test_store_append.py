@@ -7,18 +7,19 @@ from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
 import pytest
+from conftest import Log
 from es_helpers import raw_rows
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from eventstore import NO_STREAM, NewEvent, SQLiteRecorder, StoredEvent, open_sqlite
+from eventstore import NO_STREAM, NewEvent, SQLRecorder, StoredEvent, open_sqlite
 
 
 def ev(n: int, type_: str = "test.Event") -> NewEvent:
     return NewEvent(type_, f"payload-{n}".encode())
 
 
-async def test_append_then_read_stream(store: SQLiteRecorder) -> None:
+async def test_append_then_read_stream(store: SQLRecorder) -> None:
     before = datetime.now(UTC)
     stored = await store.append("s", [ev(1), ev(2, "test.Other"), ev(3)], NO_STREAM)
     after = datetime.now(UTC)
@@ -41,7 +42,7 @@ async def test_append_then_read_stream(store: SQLiteRecorder) -> None:
     assert await store.stream_version("absent") == 0
 
 
-async def test_one_global_sequence_and_versions_per_stream(store: SQLiteRecorder) -> None:
+async def test_one_global_sequence_and_versions_per_stream(store: SQLRecorder) -> None:
     await store.append("a", [ev(1)], NO_STREAM)
     await store.append("b", [ev(2), ev(3)], NO_STREAM)
     await store.append("a", [ev(4)], 1)
@@ -63,7 +64,7 @@ async def test_one_global_sequence_and_versions_per_stream(store: SQLiteRecorder
     assert await store.head_seq() == 6
 
 
-async def test_read_all_from_position_with_limit(store: SQLiteRecorder) -> None:
+async def test_read_all_from_position_with_limit(store: SQLRecorder) -> None:
     for i in range(10):
         await store.append(f"s{i % 3}", [ev(i)], -1)
 
@@ -76,24 +77,24 @@ async def test_read_all_from_position_with_limit(store: SQLiteRecorder) -> None:
         await store.read_all(limit=-1)
 
 
-async def test_empty_log(store: SQLiteRecorder) -> None:
+async def test_empty_log(store: SQLRecorder) -> None:
     assert await store.read_all() == []
     assert await store.head_seq() == 0
     assert await store.list_streams() == []
 
 
-async def test_reopened_store_continues_the_sequence(db_path: Path) -> None:
-    async with await open_sqlite(db_path) as first:
+async def test_reopened_store_continues_the_sequence(log: Log) -> None:
+    async with await log.open() as first:
         await first.append("a", [ev(1), ev(2)], NO_STREAM)
         await first.append("b", [ev(3)], NO_STREAM)
-    async with await open_sqlite(db_path) as second:
+    async with await log.open() as second:
         # The writer's caches start empty: versions and head come from the file.
         stored = await second.append("a", [ev(4)], 2)
         assert [(e.seq, e.version) for e in stored] == [(4, 3)]
         assert [e.seq for e in await second.read_all()] == [1, 2, 3, 4]
 
 
-async def test_bad_arguments_are_refused(store: SQLiteRecorder) -> None:
+async def test_bad_arguments_are_refused(store: SQLRecorder) -> None:
     with pytest.raises(ValueError):
         await store.append("", [ev(1)], NO_STREAM)
     with pytest.raises(ValueError):
@@ -137,7 +138,7 @@ def test_payloads_round_trip_byte_exact(db_path: Path) -> None:
         loop.close()
 
 
-async def test_returned_events_equal_what_is_read_back(store: SQLiteRecorder) -> None:
+async def test_returned_events_equal_what_is_read_back(store: SQLRecorder) -> None:
     results = await asyncio.gather(
         *(store.append(f"s{i}", [ev(i), ev(i + 100)], NO_STREAM) for i in range(30))
     )

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import asyncio
-import sqlite3
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from conftest import Log
 from es_helpers import raw_execute, raw_rows
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -17,7 +17,7 @@ from eventstore import (
     NO_STREAM,
     ConcurrencyError,
     NewEvent,
-    SQLiteRecorder,
+    SQLRecorder,
     StorageError,
     open_sqlite,
 )
@@ -28,7 +28,7 @@ def ev(n: int) -> NewEvent:
 
 
 async def test_wrong_expected_version_names_stream_expected_and_actual(
-    store: SQLiteRecorder, db_path: Path
+    store: SQLRecorder, log: Log
 ) -> None:
     await store.append("s", [ev(1), ev(2)], NO_STREAM)
     with pytest.raises(ConcurrencyError) as caught:
@@ -36,7 +36,7 @@ async def test_wrong_expected_version_names_stream_expected_and_actual(
     error = caught.value
     assert (error.stream, error.expected_version, error.actual_version) == ("s", 1, 2)
     assert "'s'" in str(error) and "1" in str(error) and "2" in str(error)
-    assert len(raw_rows(db_path)) == 2
+    assert len(log.rows()) == 2
 
     with pytest.raises(ConcurrencyError) as caught:
         await store.append("s", [ev(3)], 5)
@@ -47,7 +47,7 @@ async def test_wrong_expected_version_names_stream_expected_and_actual(
     assert await store.head_seq() == 2
 
 
-async def test_no_stream_refuses_an_existing_stream(store: SQLiteRecorder) -> None:
+async def test_no_stream_refuses_an_existing_stream(store: SQLRecorder) -> None:
     await store.append("s", [ev(1)], NO_STREAM)
     with pytest.raises(ConcurrencyError) as caught:
         await store.append("s", [ev(2)], NO_STREAM)
@@ -55,13 +55,13 @@ async def test_no_stream_refuses_an_existing_stream(store: SQLiteRecorder) -> No
     assert await store.stream_version("s") == 1
 
 
-async def test_any_version_appends_to_new_and_existing_streams(store: SQLiteRecorder) -> None:
+async def test_any_version_appends_to_new_and_existing_streams(store: SQLRecorder) -> None:
     first = await store.append("s", [ev(1)], ANY_VERSION)
     second = await store.append("s", [ev(2), ev(3)], ANY_VERSION)
     assert [e.version for e in first + second] == [1, 2, 3]
 
 
-async def test_empty_append_only_checks_the_version(store: SQLiteRecorder) -> None:
+async def test_empty_append_only_checks_the_version(store: SQLRecorder) -> None:
     await store.append("s", [ev(1)], NO_STREAM)
     assert await store.append("s", [], 1) == []
     with pytest.raises(ConcurrencyError):
@@ -70,7 +70,7 @@ async def test_empty_append_only_checks_the_version(store: SQLiteRecorder) -> No
 
 
 async def test_conflict_in_a_group_commit_fails_alone_and_writes_nothing(
-    store: SQLiteRecorder, db_path: Path
+    store: SQLRecorder, log: Log
 ) -> None:
     for i in range(10):
         await store.append(f"s{i}", [ev(i)], NO_STREAM)
@@ -94,17 +94,16 @@ async def test_conflict_in_a_group_commit_fails_alone_and_writes_nothing(
         ("s7", 0, 1),
     }
     # The others committed, with gap-free seqs, and nothing of the rejected ones exists.
-    log = await store.read_all(after_seq=10)
-    assert [e.seq for e in log] == list(range(11, 11 + 2 * 9))
-    assert b"payload-999" not in {e.data for e in log}
-    assert b"payload-107" not in {e.data for e in log}
-    assert {e.stream for e in log} == {f"s{i}" for i in range(10)} - {"s7"}
-    assert len(raw_rows(db_path)) == 10 + 18
+    later = await store.read_all(after_seq=10)
+    assert [e.seq for e in later] == list(range(11, 11 + 2 * 9))
+    assert b"payload-999" not in {e.data for e in later}
+    assert b"payload-107" not in {e.data for e in later}
+    assert {e.stream for e in later} == {f"s{i}" for i in range(10)} - {"s7"}
+    assert len(log.rows()) == 10 + 18
 
 
-async def test_failed_commit_writes_nothing_of_the_batch(
-    store: SQLiteRecorder, db_path: Path
-) -> None:
+@pytest.mark.sqlite_only  # PostgreSQL's writer reads the head under its lock: no failure.
+async def test_failed_commit_writes_nothing_of_the_batch(store: SQLRecorder, db_path: Path) -> None:
     await store.append("s", [ev(1)], NO_STREAM)
     # A row the store does not know of takes seq 4: the batch below would write seqs
     # 2..5, so its third row violates the primary key and the transaction must roll
@@ -120,8 +119,9 @@ async def test_failed_commit_writes_nothing_of_the_batch(
     assert [(e.seq, e.version) for e in stored] == [(5, 2)]
 
 
+@pytest.mark.sqlite_only
 async def test_failed_commit_fails_every_append_of_its_batch(
-    store: SQLiteRecorder, db_path: Path
+    store: SQLRecorder, db_path: Path
 ) -> None:
     await store.append("a", [ev(1)], NO_STREAM)
     await store.append("b", [ev(2)], NO_STREAM)
@@ -136,21 +136,15 @@ async def test_failed_commit_fails_every_append_of_its_batch(
     assert [r[0] for r in raw_rows(db_path)] == [1, 2, 4]
 
 
-async def test_answer_comes_only_after_commit(store: SQLiteRecorder, db_path: Path) -> None:
-    observer = sqlite3.connect(db_path)
-    try:
-        for i in range(20):
-            stored = await store.append(f"s{i % 4}", [ev(i), ev(i + 1)], ANY_VERSION)
-            # An independent connection (its own snapshot) already sees both rows.
-            seen = observer.execute(
-                "SELECT seq, data FROM events WHERE seq >= ? ORDER BY seq", (stored[0].seq,)
-            ).fetchall()
-            assert seen == [(e.seq, e.data) for e in stored]
-    finally:
-        observer.close()
+async def test_answer_comes_only_after_commit(store: SQLRecorder, log: Log) -> None:
+    for i in range(20):
+        stored = await store.append(f"s{i % 4}", [ev(i), ev(i + 1)], ANY_VERSION)
+        # An independent connection (its own snapshot) already sees both rows.
+        seen = [(seq, data) for seq, data in log.rows("seq, data") if seq >= stored[0].seq]
+        assert seen == [(e.seq, e.data) for e in stored]
 
 
-async def test_concurrent_appenders_share_transactions(store: SQLiteRecorder) -> None:
+async def test_concurrent_appenders_share_transactions(store: SQLRecorder) -> None:
     appenders, calls = 50, 20
 
     async def appender(index: int) -> None:
@@ -167,18 +161,18 @@ async def test_concurrent_appenders_share_transactions(store: SQLiteRecorder) ->
     assert [e.seq for e in await store.read_all()] == list(range(1, appenders * calls + 1))
 
 
-async def test_batch_limits_are_respected(db_path: Path) -> None:
-    async with await open_sqlite(db_path, max_batch_requests=3) as store:
+async def test_batch_limits_are_respected(log: Log) -> None:
+    async with await log.open(max_batch_requests=3) as store:
         await asyncio.gather(*(store.append(f"s{i}", [ev(i)], NO_STREAM) for i in range(9)))
         assert store.stats.batches >= 3
-    async with await open_sqlite(db_path, max_batch_events=4) as store:
+    async with await log.open(max_batch_events=4) as store:
         before = store.stats.batches
         await asyncio.gather(*(store.append(f"t{i}", [ev(i)] * 3, NO_STREAM) for i in range(4)))
         # At most one append of 3 events fits under 4 events, except when it is alone.
         assert store.stats.batches - before == 4
 
 
-async def test_cancelled_append_before_its_turn_writes_nothing(store: SQLiteRecorder) -> None:
+async def test_cancelled_append_before_its_turn_writes_nothing(store: SQLRecorder) -> None:
     await store.append("s", [ev(0)], NO_STREAM)
     # A call on the write connection holds the writer: what is queued behind it waits.
     holding, release = asyncio.Event(), asyncio.Event()

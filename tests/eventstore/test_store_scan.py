@@ -1,17 +1,17 @@
-"""Bulk scans of the log: pages of plain tuples, in seq order, on a real SQLite file."""
+"""Bulk scans of the log: pages of plain tuples, in seq order, on every backend."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
-from es_helpers import raw_rows
+from conftest import Log
 
 from eventstore import (
     ANY_VERSION,
     NO_STREAM,
     NewEvent,
-    SQLiteRecorder,
+    SQLRecorder,
     StorageError,
     StoreClosedError,
     open_sqlite,
@@ -22,11 +22,11 @@ def ev(n: int, type_: str = "test.Event") -> NewEvent:
     return NewEvent(type_, f"payload-{n}".encode())
 
 
-async def scanned(store: SQLiteRecorder, **options: object) -> list[list[tuple[object, ...]]]:
+async def scanned(store: SQLRecorder, **options: object) -> list[list[tuple[object, ...]]]:
     return [page async for page in store.scan(**options)]  # type: ignore[arg-type]
 
 
-async def write_log(store: SQLiteRecorder) -> None:
+async def write_log(store: SQLRecorder) -> None:
     """25 events in 3 streams, interleaved, of three types."""
     for n in range(25):
         stream = f"s{n % 3}"
@@ -34,17 +34,15 @@ async def write_log(store: SQLiteRecorder) -> None:
         await store.append(stream, [ev(n, type_)], ANY_VERSION)
 
 
-async def test_an_empty_log_scans_to_no_page(store: SQLiteRecorder) -> None:
+async def test_an_empty_log_scans_to_no_page(store: SQLRecorder) -> None:
     assert await scanned(store) == []
     assert await scanned(store, types=["test.A"]) == []
     assert await scanned(store, after_seq=10, page_size=1) == []
 
 
-async def test_every_event_in_seq_order_as_the_table_has_it(
-    store: SQLiteRecorder, db_path: Path
-) -> None:
+async def test_every_event_in_seq_order_as_the_table_has_it(store: SQLRecorder, log: Log) -> None:
     await write_log(store)
-    table = raw_rows(db_path)  # (seq, stream, version, type, data), by seq
+    table = log.rows()  # (seq, stream, version, type, data), by seq
     assert len(table) == 25
     pages = await scanned(store)
     assert len(pages) == 1
@@ -54,9 +52,9 @@ async def test_every_event_in_seq_order_as_the_table_has_it(
     assert pages[0] == [tuple(e)[:5] for e in await store.read_all()]
 
 
-async def test_pages_of_page_size_and_no_empty_page(store: SQLiteRecorder, db_path: Path) -> None:
+async def test_pages_of_page_size_and_no_empty_page(store: SQLRecorder, log: Log) -> None:
     await write_log(store)
-    table = raw_rows(db_path)
+    table = log.rows()
     pages = await scanned(store, page_size=7)
     assert [len(page) for page in pages] == [7, 7, 7, 4]
     assert [event for page in pages for event in page] == table
@@ -66,9 +64,9 @@ async def test_pages_of_page_size_and_no_empty_page(store: SQLiteRecorder, db_pa
     assert await scanned(store, page_size=25) == [table]
 
 
-async def test_after_seq_and_types(store: SQLiteRecorder, db_path: Path) -> None:
+async def test_after_seq_and_types(store: SQLRecorder, log: Log) -> None:
     await write_log(store)
-    table = raw_rows(db_path)
+    table = log.rows()
     assert [e for p in await scanned(store, after_seq=20, page_size=2) for e in p] == table[20:]
     assert await scanned(store, after_seq=25) == []
     wanted = {"test.A", "test.C"}
@@ -85,8 +83,9 @@ async def test_after_seq_and_types(store: SQLiteRecorder, db_path: Path) -> None
     assert await scanned(store, types=[]) == []
 
 
+@pytest.mark.sqlite_only
 async def test_the_generic_path_gives_the_same_pages(
-    store: SQLiteRecorder, db_path: Path, monkeypatch: pytest.MonkeyPatch
+    store: SQLRecorder, log: Log, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     # Other drivers go through SQLAlchemy's result instead of the driver's rows.
     import eventstore.sqlite
@@ -103,11 +102,11 @@ async def test_the_generic_path_gives_the_same_pages(
     generic = [await scanned(store, page_size=4), await scanned(store, types=["test.B"])]
     assert called  # the generic path was taken
     assert generic == fast
-    assert fast[0][0][0] == raw_rows(db_path)[0]
+    assert fast[0][0][0] == log.rows()[0]
     assert all(type(event) is tuple for page in generic[0] for event in page)
 
 
-async def test_events_committed_during_a_scan_come_at_its_end(store: SQLiteRecorder) -> None:
+async def test_events_committed_during_a_scan_come_at_its_end(store: SQLRecorder) -> None:
     await write_log(store)
     seen: list[int] = []
     async for page in store.scan(page_size=10):

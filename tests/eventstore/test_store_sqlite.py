@@ -247,6 +247,7 @@ async def test_batches_run_on_aiosqlites_thread_and_answer_on_the_loop(
     assert driver_thread != threading.get_ident()
 
 
+@pytest.mark.sqlite_only
 async def test_a_call_runs_between_the_batches_queued_around_it(store: SQLiteRecorder) -> None:
     from sqlalchemy import text
 

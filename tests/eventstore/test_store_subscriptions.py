@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-from pathlib import Path
 
-from eventstore import ANY_VERSION, NewEvent, SQLiteRecorder, StoredEvent, open_sqlite
+from conftest import Log
+
+from eventstore import ANY_VERSION, NewEvent, SQLRecorder, StoredEvent
 
 
 def ev(n: int) -> NewEvent:
     return NewEvent("test.Event", f"payload-{n}".encode())
 
 
-async def collect(store: SQLiteRecorder, after_seq: int, until_seq: int) -> list[StoredEvent]:
+async def collect(store: SQLRecorder, after_seq: int, until_seq: int) -> list[StoredEvent]:
     """Subscribe after ``after_seq`` and take events until ``until_seq`` is seen."""
     seen: list[StoredEvent] = []
     async with contextlib.aclosing(store.subscribe(after_seq=after_seq)) as events:
@@ -24,7 +25,7 @@ async def collect(store: SQLiteRecorder, after_seq: int, until_seq: int) -> list
     return seen
 
 
-async def test_catches_up_history_then_follows_live_appends(store: SQLiteRecorder) -> None:
+async def test_catches_up_history_then_follows_live_appends(store: SQLRecorder) -> None:
     for i in range(30):
         await store.append(f"s{i % 3}", [ev(i)], ANY_VERSION)
     subscriber = asyncio.create_task(collect(store, after_seq=10, until_seq=230))
@@ -40,7 +41,7 @@ async def test_catches_up_history_then_follows_live_appends(store: SQLiteRecorde
     assert seen == (await store.read_all(after_seq=10))
 
 
-async def test_live_events_arrive_as_they_commit(store: SQLiteRecorder) -> None:
+async def test_live_events_arrive_as_they_commit(store: SQLRecorder) -> None:
     events = store.subscribe()
     try:
         for i in range(5):
@@ -52,9 +53,9 @@ async def test_live_events_arrive_as_they_commit(store: SQLiteRecorder) -> None:
         await events.aclose()
 
 
-async def test_slow_subscriber_falls_back_to_the_table(db_path: Path) -> None:
+async def test_slow_subscriber_falls_back_to_the_table(log: Log) -> None:
     # A buffer of 5 events overflows at once: the subscriber must re-read the table.
-    async with await open_sqlite(db_path, subscriber_buffer=5) as store:
+    async with await log.open(subscriber_buffer=5) as store:
         await store.append("s", [ev(0)], ANY_VERSION)
         seen: list[int] = []
         async with contextlib.aclosing(store.subscribe()) as events:
@@ -70,7 +71,7 @@ async def test_slow_subscriber_falls_back_to_the_table(db_path: Path) -> None:
         assert seen == list(range(1, 122))
 
 
-async def test_several_subscribers_from_different_positions(store: SQLiteRecorder) -> None:
+async def test_several_subscribers_from_different_positions(store: SQLRecorder) -> None:
     await store.append("s", [ev(i) for i in range(10)], ANY_VERSION)
     tasks = [asyncio.create_task(collect(store, after, 25)) for after in (0, 5, 10, 24)]
     for i in range(15):
@@ -80,24 +81,26 @@ async def test_several_subscribers_from_different_positions(store: SQLiteRecorde
         assert [e.seq for e in seen] == list(range(after + 1, 26))
 
 
-async def test_subscription_ends_when_the_store_closes(db_path: Path) -> None:
-    store = await open_sqlite(db_path)
+async def test_subscription_ends_when_the_store_closes(log: Log) -> None:
+    store = await log.open()
     await store.append("s", [ev(1)], ANY_VERSION)
     seen: list[int] = []
+    first = asyncio.Event()
 
     async def consume() -> None:
         async for event in store.subscribe():
             seen.append(event.seq)
+            first.set()
 
     task = asyncio.create_task(consume())
-    await asyncio.sleep(0.05)
+    await asyncio.wait_for(first.wait(), 5)
     await store.close()
     await asyncio.wait_for(task, 5)  # Ends by itself, without being cancelled.
     assert seen == [1]
 
 
 async def test_end_subscriptions_ends_every_subscription_and_the_store_goes_on(
-    store: SQLiteRecorder,
+    store: SQLRecorder,
 ) -> None:
     await store.append("s", [ev(1)], ANY_VERSION)
     seen: list[int] = []

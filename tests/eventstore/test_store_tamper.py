@@ -1,8 +1,8 @@
 """Tamper evidence: the hash chain, verify(), the remembered head and the head file.
 
-Every test tampers with a real SQLite file through an independent sqlite3 connection,
-the way someone with access to the file would, and checks that verify() names the first
-bad seq.
+Every test tampers with the table through an independent connection (sqlite3, or asyncpg
+on PostgreSQL), the way someone with access to the database would, and checks that
+verify() names the first bad seq.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import sqlite3
 from pathlib import Path
 
 import pytest
+from conftest import Log
 from es_helpers import check_chain, raw_execute, raw_rows
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -24,7 +25,7 @@ from eventstore import (
     HeadMismatchError,
     NewEvent,
     Problem,
-    SQLiteRecorder,
+    SQLRecorder,
     StorageError,
     StoredEvent,
     open_sqlite,
@@ -39,7 +40,7 @@ APPENDS = [("a", 2), ("b", 1), ("c", 3), ("a", 1), ("b", 2), ("a", 2), ("c", 1),
 N = sum(n for _, n in APPENDS)
 
 
-async def build_log(store: SQLiteRecorder) -> list[StoredEvent]:
+async def build_log(store: SQLRecorder) -> list[StoredEvent]:
     counter = 0
     for stream, n in APPENDS:
         batch = []
@@ -50,26 +51,18 @@ async def build_log(store: SQLiteRecorder) -> list[StoredEvent]:
     return await store.read_all()
 
 
-def swap_columns(path: Path, seq_a: int, seq_b: int, columns: list[str]) -> None:
+def swap_columns(log: Log, seq_a: int, seq_b: int, columns: list[str]) -> None:
     """Exchange the given columns of two rows (the unique index forbids a plain swap)."""
-    connection = sqlite3.connect(path)
-    try:
-        with connection:
-            names = ", ".join(columns)
-            row_a = connection.execute(f"SELECT {names} FROM events WHERE seq = ?", (seq_a,))
-            values_a = row_a.fetchone()
-            row_b = connection.execute(f"SELECT {names} FROM events WHERE seq = ?", (seq_b,))
-            values_b = row_b.fetchone()
-            assignments = ", ".join(f"{c} = ?" for c in columns)
-            if "stream" in columns:  # Out of the unique index's way first.
-                connection.execute("UPDATE events SET stream = '~' WHERE seq = ?", (seq_a,))
-            connection.execute(f"UPDATE events SET {assignments} WHERE seq = ?", (*values_a, seq_b))
-            connection.execute(f"UPDATE events SET {assignments} WHERE seq = ?", (*values_b, seq_a))
-    finally:
-        connection.close()
+    names = ", ".join(columns)
+    values = {row[0]: row[1:] for row in log.rows(f"seq, {names}") if row[0] in (seq_a, seq_b)}
+    assignments = ", ".join(f"{c} = ?" for c in columns)
+    if "stream" in columns:  # Out of the unique index's way first.
+        log.execute("UPDATE events SET stream = '~' WHERE seq = ?", (seq_a,))
+    log.execute(f"UPDATE events SET {assignments} WHERE seq = ?", (*values[seq_a], seq_b))
+    log.execute(f"UPDATE events SET {assignments} WHERE seq = ?", (*values[seq_b], seq_a))
 
 
-async def test_every_event_is_hashed_as_documented(store: SQLiteRecorder) -> None:
+async def test_every_event_is_hashed_as_documented(store: SQLRecorder) -> None:
     returned = []
     for stream, n in APPENDS:
         returned += await store.append(stream, [NewEvent("t", b"x")] * n, ANY_VERSION)
@@ -79,7 +72,7 @@ async def test_every_event_is_hashed_as_documented(store: SQLiteRecorder) -> Non
     assert len({e.hash for e in log}) == N
 
 
-async def test_an_untouched_log_verifies(store: SQLiteRecorder) -> None:
+async def test_an_untouched_log_verifies(store: SQLRecorder) -> None:
     empty = await verify(store)
     assert (empty.ok, empty.head, empty.checked) == (True, Head(0, GENESIS), 0)
 
@@ -109,8 +102,9 @@ async def test_an_untouched_log_verifies(store: SQLiteRecorder) -> None:
         ("stream", "CAST(stream AS BLOB)"),
     ],
 )
+@pytest.mark.sqlite_only
 async def test_a_changed_event_is_found(
-    store: SQLiteRecorder, db_path: Path, column: str, value: str
+    store: SQLRecorder, db_path: Path, column: str, value: str
 ) -> None:
     await build_log(store)
     raw_execute(db_path, f"UPDATE events SET {column} = {value} WHERE seq = 7")
@@ -121,109 +115,103 @@ async def test_a_changed_event_is_found(
     assert "event 7" in report.detail
 
 
-async def test_one_flipped_payload_bit_is_found(store: SQLiteRecorder, db_path: Path) -> None:
+async def test_one_flipped_payload_bit_is_found(store: SQLRecorder, log: Log) -> None:
     await build_log(store)
-    data = raw_rows(db_path, "data")[9][0]
+    data = log.rows("data")[9][0]
     flipped = bytes([data[0] ^ 0x01]) + data[1:]
-    raw_execute(db_path, "UPDATE events SET data = ? WHERE seq = 10", (flipped,))
+    log.execute("UPDATE events SET data = ? WHERE seq = 10", (flipped,))
     report = await verify(store)
     assert (report.first_bad_seq, report.problem) == (10, Problem.CHANGED)
 
 
 @pytest.mark.parametrize("seq", [1, 6, N - 1])
-async def test_a_deleted_event_is_found(store: SQLiteRecorder, db_path: Path, seq: int) -> None:
+async def test_a_deleted_event_is_found(store: SQLRecorder, log: Log, seq: int) -> None:
     await build_log(store)
-    raw_execute(db_path, "DELETE FROM events WHERE seq = ?", (seq,))
+    log.execute("DELETE FROM events WHERE seq = ?", (seq,))
     report = await verify(store)
     assert (report.first_bad_seq, report.problem) == (seq, Problem.DELETED), report
 
 
-async def test_a_deleted_event_with_renumbered_seqs_is_found(
-    store: SQLiteRecorder, db_path: Path
-) -> None:
+async def test_a_deleted_event_with_renumbered_seqs_is_found(store: SQLRecorder, log: Log) -> None:
     await build_log(store)
     # Event 3 (version 1 of "b") goes, and the later seqs move down to close the gap.
-    raw_execute(db_path, "DELETE FROM events WHERE seq = 3")
-    raw_execute(db_path, "UPDATE events SET seq = -(seq - 1) WHERE seq > 3")
-    raw_execute(db_path, "UPDATE events SET seq = -seq WHERE seq < 0")
+    log.execute("DELETE FROM events WHERE seq = 3")
+    log.execute("UPDATE events SET seq = -(seq - 1) WHERE seq > 3")
+    log.execute("UPDATE events SET seq = -seq WHERE seq < 0")
     report = await verify(store)
     assert report.first_bad_seq == 3 and not report.ok, report
 
 
-async def test_a_forged_event_after_the_head_is_found(store: SQLiteRecorder, db_path: Path) -> None:
-    log = await build_log(store)
+async def test_a_forged_event_after_the_head_is_found(store: SQLRecorder, log: Log) -> None:
+    events = await build_log(store)
     remembered = await store.head()
-    raw_execute(
-        db_path,
-        "INSERT INTO events VALUES (?, 'a', 6, 't.a', x'666f72676564', ?, randomblob(32))",
-        (N + 1, 1_700_000_000_000_000),
+    log.execute(
+        "INSERT INTO events VALUES (?, 'a', 6, 't.a', ?, ?, ?)",
+        (N + 1, b"forged", 1_700_000_000_000_000, bytes(range(32))),
     )
     alone = await verify(store)
     assert alone.first_bad_seq == N + 1 and not alone.ok
     report = await verify(store, expect_head=remembered)
     assert (report.first_bad_seq, report.problem) == (N + 1, Problem.INSERTED), report
-    assert report.head == Head(N, log[-1].hash)
+    assert report.head == Head(N, events[-1].hash)
 
 
-async def test_a_forged_event_inserted_in_the_middle_is_found(
-    store: SQLiteRecorder, db_path: Path
-) -> None:
+async def test_a_forged_event_inserted_in_the_middle_is_found(store: SQLRecorder, log: Log) -> None:
     await build_log(store)
     # Make room at seq 5 by moving every later event up one (via negatives: the primary
     # key must stay unique at every step), then forge an event there.
-    raw_execute(db_path, "UPDATE events SET seq = -(seq + 1) WHERE seq >= 5")
-    raw_execute(db_path, "UPDATE events SET seq = -seq WHERE seq < 0")
-    raw_execute(
-        db_path,
-        "INSERT INTO events VALUES (5, 'intruder', 1, 't', x'00', 1700000000000000, zeroblob(32))",
+    log.execute("UPDATE events SET seq = -(seq + 1) WHERE seq >= 5")
+    log.execute("UPDATE events SET seq = -seq WHERE seq < 0")
+    log.execute(
+        "INSERT INTO events VALUES (5, 'intruder', 1, 't', ?, 1700000000000000, ?)",
+        (b"\x00", bytes(32)),
     )
     report = await verify(store)
     assert (report.first_bad_seq, report.problem) == (5, Problem.INSERTED), report
 
 
-async def test_swapped_payloads_are_found(store: SQLiteRecorder, db_path: Path) -> None:
+async def test_swapped_payloads_are_found(store: SQLRecorder, log: Log) -> None:
     await build_log(store)
-    swap_columns(db_path, 4, 11, ["type", "data"])
+    swap_columns(log, 4, 11, ["type", "data"])
     report = await verify(store)
     assert (report.first_bad_seq, report.problem) == (4, Problem.CHANGED), report
 
 
-async def test_swapped_events_are_found(store: SQLiteRecorder, db_path: Path) -> None:
-    log = await build_log(store)
+async def test_swapped_events_are_found(store: SQLRecorder, log: Log) -> None:
+    events = await build_log(store)
     everything_but_seq = ["stream", "version", "type", "data", "recorded_at", "hash"]
     # Neighbours in different streams: each intact, in the other's place.
-    assert log[1].stream != log[2].stream
-    swap_columns(db_path, 2, 3, everything_but_seq)
+    assert events[1].stream != events[2].stream
+    swap_columns(log, 2, 3, everything_but_seq)
     report = await verify(store)
     assert (report.first_bad_seq, report.problem) == (2, Problem.REORDERED), report
 
 
-async def test_reordered_events_of_one_stream_are_found(
-    store: SQLiteRecorder, db_path: Path
-) -> None:
-    log = await build_log(store)
-    first, later = log[0], next(e for e in log[3:] if e.stream == "a")
+async def test_reordered_events_of_one_stream_are_found(store: SQLRecorder, log: Log) -> None:
+    events = await build_log(store)
+    first, later = events[0], next(e for e in events[3:] if e.stream == "a")
     everything_but_seq = ["stream", "version", "type", "data", "recorded_at", "hash"]
-    swap_columns(db_path, first.seq, later.seq, everything_but_seq)
+    swap_columns(log, first.seq, later.seq, everything_but_seq)
     report = await verify(store)
     assert (report.first_bad_seq, report.problem) == (1, Problem.REORDERED), report
 
 
 async def test_a_cut_off_tail_is_found_against_the_remembered_head(
-    store: SQLiteRecorder, db_path: Path
+    store: SQLRecorder, log: Log
 ) -> None:
-    log = await build_log(store)
+    events = await build_log(store)
     remembered = (await verify(store)).head
-    raw_execute(db_path, "DELETE FROM events WHERE seq > ?", (N - 3,))
+    log.execute("DELETE FROM events WHERE seq > ?", (N - 3,))
     # The chain alone cannot tell: what is left is a valid, shorter log.
     assert (await verify(store)).ok
     report = await verify(store, expect_head=remembered)
     assert (report.first_bad_seq, report.problem) == (N - 2, Problem.TRUNCATED), report
-    assert report.head == Head(N - 3, log[N - 4].hash)
+    assert report.head == Head(N - 3, events[N - 4].hash)
 
 
+@pytest.mark.sqlite_only
 async def test_a_rewritten_log_is_found_against_the_remembered_head(
-    store: SQLiteRecorder, db_path: Path
+    store: SQLRecorder, db_path: Path
 ) -> None:
     log = await build_log(store)
     remembered = await store.head()
@@ -353,7 +341,7 @@ async def test_opening_refuses_a_log_without_the_remembered_head(tmp_path: Path)
         await open_sqlite(db, head_file=head_file)
 
 
-async def test_verify_runs_while_the_log_grows(store: SQLiteRecorder) -> None:
+async def test_verify_runs_while_the_log_grows(store: SQLRecorder) -> None:
     await build_log(store)
 
     async def appender(i: int) -> None:

@@ -25,12 +25,15 @@ from google.longrunning import operations_pb2
 from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from bt.model import TreeIndex
-from eventstore import StoredEvent, open_sqlite
+from eventstore import StoredEvent, is_database_url, open_store
 from executive import codec
 from executive.aggregate import fold, stream_name
 from executive.client import metadata_of, state_of
 from executive.views import run_metadata
+from tests import pg
 from tests.conftest import NOOP, Cell, fail, log, tree, wait
+
+pytestmark = pytest.mark.both_backends
 
 S = run_metadata_pb2.RunMetadata.State
 RunMetadata = run_metadata_pb2.RunMetadata
@@ -53,16 +56,19 @@ def audit(cell: Cell) -> audit_pb2_grpc.AuditStub:
     return audit_pb2_grpc.AuditStub(cell.client.channel)
 
 
-def log_records(db: Path, stream: str | None = None) -> list[StoredEvent]:
+def log_records(db: Path | str, stream: str | None = None) -> list[StoredEvent]:
     async def read() -> list[StoredEvent]:
-        async with await open_sqlite(db) as store:
+        async with await open_store(db) as store:
             return await store.read_stream(stream) if stream else await store.read_all()
 
     return asyncio.run(read())
 
 
-def head(db: Path) -> int:
-    """The log head, read straight from the file (not through the code under test)."""
+def head(db: Path | str) -> int:
+    """The log head, read straight from the database (not through the code under test)."""
+    if is_database_url(db):
+        sql = "SELECT coalesce(max(seq), 0) FROM events"
+        return int(pg.run_blocking(pg.fetch(str(db), sql))[0][0])
     with sqlite3.connect(db) as conn:
         return int(conn.execute("SELECT coalesce(max(seq), 0) FROM events").fetchone()[0])
 
@@ -169,9 +175,9 @@ def _assert_is_the_log(received: list[pb.LoggedEvent], db: Path) -> None:
 
 
 def test_stream_delivers_every_event_once_across_reconnects_and_concurrent_writers(
-    tmp_path: Path,
+    log_db: Path | str,
 ) -> None:
-    cell = Cell(tmp_path / "executive.db", max_operations=3)
+    cell = Cell(log_db, max_operations=3)
     try:
         stub = audit(cell)
         many_steps = (
@@ -275,9 +281,9 @@ def _live(cell: Cell, from_seq: int):  # type: ignore[no-untyped-def]
 
 
 def test_a_stopping_executive_ends_live_streams_with_unavailable_and_where_to_resume(
-    tmp_path: Path,
+    log_db: Path | str,
 ) -> None:
-    cell = Cell(tmp_path / "executive.db")
+    cell = Cell(log_db)
     try:
         run_to_end(cell, RICH_TREE)
         n = head(cell.db)
@@ -304,7 +310,7 @@ def test_a_stopping_executive_ends_live_streams_with_unavailable_and_where_to_re
 
     # The whole stop, with a live stream open: it ends as UNAVAILABLE, not as the CANCELLED
     # that gRPC gives the calls still running when the stop's grace runs out.
-    cell = Cell(tmp_path / "executive.db", max_operations=2)
+    cell = Cell(log_db, max_operations=2)
     try:
         live = _live(cell, from_seq=n + 1)
         cell.client.create(tree(f"root {NOOP}"))

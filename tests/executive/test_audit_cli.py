@@ -12,6 +12,7 @@ import sys
 import threading
 import time
 
+import pytest
 from executive_pb.intrinsic.executive import (
     behavior_tree_pb2,
     executive_service_pb2,
@@ -62,6 +63,7 @@ def run_as_alice(cell: Cell) -> str:
     return op.name
 
 
+@pytest.mark.both_backends
 def test_runs_log_show_replay_and_export_read_the_log(cell: Cell) -> None:
     name = run_as_alice(cell)
     server = ("--server", cell.embedded.address)
@@ -108,6 +110,7 @@ def test_runs_log_show_replay_and_export_read_the_log(cell: Cell) -> None:
     assert document["operation"] == name and document["events"] == lines
 
 
+@pytest.mark.both_backends
 def test_fork_then_resume_from_the_command_line(cell: Cell) -> None:
     name = run_as_alice(cell)
     end = node_states(metadata_of(cell.client.get(name)))
@@ -168,6 +171,7 @@ def test_verify_names_the_first_bad_seq(cell: Cell) -> None:
     assert cut.returncode == 1 and f"BAD at seq {int(seq) - 1}" in cut.stderr
 
 
+@pytest.mark.both_backends
 def test_log_tail_follows_new_events_as_they_commit(cell: Cell) -> None:
     op = cell.client.create(tree(RICH_TREE))
     tail = subprocess.Popen(

@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -20,8 +22,9 @@ def executive(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
     )
 
 
-def test_run_then_export_shows_the_whole_run(tmp_path: Path) -> None:
-    db = tmp_path / "cli.db"
+@pytest.mark.both_backends
+def test_run_then_export_shows_the_whole_run(tmp_path: Path, log_db: Path | str) -> None:
+    db = log_db
     run = executive(
         "run", str(ROOT / "examples" / "hello.textproto"), "--db", str(db), cwd=tmp_path
     )

@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import asyncio
 
+import pytest
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import run_metadata_pb2
 
-from eventstore import open_sqlite
+from eventstore import is_database_url, open_store
 from executive import codec
 from executive.aggregate import stream_name
 from executive.client import metadata_of, state_of
 from executive.history import read_operation_events
+from tests import pg
 from tests.conftest import Cell, tree, wait
+
+pytestmark = pytest.mark.both_backends
 
 S = run_metadata_pb2.RunMetadata.State
 
@@ -79,10 +83,16 @@ def test_start_up_does_not_read_the_streams_of_deleted_operations(cell: Cell) ->
     cell.client.close()
     cell.embedded.stop()
     # Make the deleted operation's history undecodable: a start-up that read it would fail.
-    with sqlite3.connect(cell.db) as raw:
-        changed = raw.execute(
-            "UPDATE events SET data = x'ff00ff' WHERE stream = ?", (stream_name(op.name),)
-        ).rowcount
+    if is_database_url(cell.db):
+        update = "UPDATE events SET data = '\\xff00ff'::bytea WHERE stream = $1"
+        changed = len(
+            pg.run_blocking(pg.fetch(str(cell.db), update + " RETURNING 1", stream_name(op.name)))
+        )
+    else:
+        with sqlite3.connect(cell.db) as raw:
+            changed = raw.execute(
+                "UPDATE events SET data = x'ff00ff' WHERE stream = ?", (stream_name(op.name),)
+            ).rowcount
     assert changed > 0
     import dataclasses
 
@@ -121,7 +131,7 @@ def test_a_finished_operation_is_taken_at_rest_and_folded_when_needed(cell: Cell
 
 def events_of_stream(cell: Cell, stream: str) -> list[object]:
     async def read() -> list[object]:
-        async with await open_sqlite(cell.db) as store:
+        async with await open_store(cell.db) as store:
             return [codec.decode(r) for r in await store.read_stream(stream)]
 
     return asyncio.run(read())

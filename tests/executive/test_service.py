@@ -15,12 +15,14 @@ from google.longrunning import operations_pb2
 from google.protobuf import duration_pb2, field_mask_pb2
 from grpc_status import rpc_status
 
-from eventstore import open_sqlite
+from eventstore import open_store
 from executive import codec
 from executive.aggregate import fold, stream_name
 from executive.client import metadata_of, state_of
 from executive.views import run_metadata
 from tests.conftest import NOOP, Cell, fail, tree, wait
+
+pytestmark = pytest.mark.both_backends
 
 S = run_metadata_pb2.RunMetadata.State
 ExtendedStatus = extended_status_pb2.ExtendedStatus
@@ -32,7 +34,7 @@ def seq(*children: str) -> str:
 
 def records(cell: Cell, stream: str) -> list[object]:
     async def read() -> list[object]:
-        async with await open_sqlite(cell.db) as store:
+        async with await open_store(cell.db) as store:
             return [codec.decode(r) for r in await store.read_stream(stream)]
 
     return asyncio.run(read())
@@ -200,8 +202,8 @@ def test_only_one_operation_by_default(cell: Cell) -> None:
     assert first.name in err.value.details() and "ACCEPTED" in err.value.details()
 
 
-def test_max_operations_allows_several(tmp_path) -> None:
-    cell = Cell(tmp_path / "many.db", max_operations=3)
+def test_max_operations_allows_several(log_db) -> None:
+    cell = Cell(log_db, max_operations=3)
     try:
         names = {cell.client.create(tree(seq(NOOP))).name for _ in range(3)}
         assert len(names) == 3
