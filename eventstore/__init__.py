@@ -16,6 +16,7 @@ Every event is hash-chained to the previous one of the log and of its stream
 from .audit import Problem, VerifyReport, read_head_file, verify
 from .backends import describe_location, is_database_url, open_store
 from .chain import GENESIS, Head
+from .copy import CopyReport, copy_log
 from .postgres import PostgresRecorder, open_postgres
 from .recorder import (
     ANY_VERSION,
@@ -40,6 +41,7 @@ __all__ = [
     "GENESIS",
     "NO_STREAM",
     "ConcurrencyError",
+    "CopyReport",
     "EventStoreError",
     "Head",
     "HeadMismatchError",
@@ -56,6 +58,7 @@ __all__ = [
     "StoredEvent",
     "VerifyReport",
     "WriterStats",
+    "copy_log",
     "describe_location",
     "is_database_url",
     "open_postgres",

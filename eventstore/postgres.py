@@ -66,7 +66,8 @@ __all__ = ["CHANNEL", "PostgresRecorder", "is_postgres_url", "open_postgres", "p
 CHANNEL: Final = "eventstore_events"
 """The NOTIFY channel of commits; the payload is ``TOKEN:SEQ`` of the committing store."""
 
-_BEGIN_AND_LOCK: Final = "BEGIN; LOCK TABLE events IN EXCLUSIVE MODE"
+_APPEND_LOCK: Final = "LOCK TABLE events IN EXCLUSIVE MODE"
+_BEGIN_AND_LOCK: Final = "BEGIN; " + _APPEND_LOCK
 # Upgraders of one database wait for each other (two executives starting at once).
 _MIGRATION_LOCK_KEY: Final = 0x65_76_65_6E_74_73  # "events"
 
@@ -156,6 +157,8 @@ class _AsyncpgWriteSession:
 
 class PostgresRecorder(SQLRecorder):
     """The event store on a PostgreSQL database. Create it with :func:`open_postgres`."""
+
+    append_lock = _APPEND_LOCK
 
     def __init__(
         self,

@@ -37,6 +37,7 @@ __all__ = [
     "WriteSessionFactory",
     "compile_insert",
     "head_query",
+    "insert_parameters",
     "stream_head_query",
     "to_head",
     "to_stream_head",
@@ -154,6 +155,16 @@ def compile_insert(dialect: Dialect) -> tuple[str, bool]:
     return str(compiled), bool(dialect.positional)
 
 
+def insert_parameters(rows: Sequence[Row], positional: bool) -> list[Any]:
+    """``rows`` as the many parameter sets of the INSERT of :func:`compile_insert`.
+
+    A list, which SQLAlchemy takes as many parameter sets (a tuple would be one).
+    """
+    if positional:
+        return list(rows)
+    return [dict(zip(ROW_KEYS, row, strict=True)) for row in rows]
+
+
 def head_query() -> Select[Any]:
     """``seq, hash`` of the last event (no row on an empty log)."""
     last = select(func.max(events.c.seq)).scalar_subquery()
@@ -210,12 +221,7 @@ class CoreWriteSession:
 
     async def commit(self, rows: Sequence[Row], after_commit: AfterCommit | None) -> None:
         connection = self._connection
-        # A list, which SQLAlchemy takes as many parameter sets (a tuple would be one).
-        parameters: list[Any] = (
-            list(rows)
-            if self._positional
-            else [dict(zip(ROW_KEYS, row, strict=True)) for row in rows]
-        )
+        parameters = insert_parameters(rows, self._positional)
         async with connection.begin():
             await connection.exec_driver_sql(self._insert_sql, parameters)
         if after_commit is not None:

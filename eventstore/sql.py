@@ -17,7 +17,7 @@ from collections.abc import AsyncIterator, Awaitable, Callable, Collection, Sequ
 from functools import partial
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Self
+from typing import Any, ClassVar, Self
 
 from sqlalchemy import Select, func, select
 from sqlalchemy.ext.asyncio import AsyncConnection, AsyncEngine
@@ -41,7 +41,15 @@ from .recorder import (
     StoredEvent,
 )
 from .schema import events
-from .session import CoreWriteSession, Row, WriteSessionFactory, head_query, to_head
+from .session import (
+    CoreWriteSession,
+    Row,
+    WriteSessionFactory,
+    compile_insert,
+    head_query,
+    insert_parameters,
+    to_head,
+)
 from .subscriptions import SubscriptionHub
 from .writer import GroupCommitWriter, WriterStats
 
@@ -78,6 +86,10 @@ class SQLRecorder:
             on :meth:`start`, refuse a log that no longer contains the head found
             there (:class:`~eventstore.recorder.HeadMismatchError`).
     """
+
+    append_lock: ClassVar[str | None] = None
+    """SQL that serialises appends across writers, first in every transaction that appends
+    (None where the store is the only writer)."""
 
     def __init__(
         self,
@@ -259,6 +271,43 @@ class SQLRecorder:
             if len(page) < page_size:
                 return
             after_seq = page[-1][0]
+
+    async def restore(self, pages: AsyncIterator[Sequence[Row]]) -> int:
+        """Insert events exactly as another log stores them (seq, time and hash too) into
+        this empty log, all in one transaction: a copy of that log.
+
+        Args:
+            pages: The rows, in seq order from seq 1 (as :meth:`scan_rows` yields them).
+
+        Returns:
+            How many events were inserted.
+
+        Raises:
+            ValueError: This log is not empty (nothing was written).
+            StoreClosedError: The store is closed.
+            StorageError: The database failed (nothing was written).
+        """
+        if self._closed:
+            raise StoreClosedError("the event store is closed")
+
+        async def insert_all(connection: AsyncConnection) -> int:
+            sql, positional = compile_insert(connection.dialect)
+            count = 0
+            async with connection.begin():
+                if self.append_lock is not None:
+                    await connection.exec_driver_sql(self.append_lock)
+                if (await connection.execute(head_query())).first() is not None:
+                    raise ValueError("the log to copy into is not empty")
+                async for page in pages:
+                    if page:
+                        await connection.exec_driver_sql(sql, insert_parameters(page, positional))
+                        count += len(page)
+            return count
+
+        with translate_errors("restore"):
+            count = await self._writer.call(insert_all, writes=True)
+        self._hub.committed_elsewhere()  # Subscriptions find the events in the table.
+        return count
 
     async def subscribe(self, *, after_seq: int = 0) -> AsyncIterator[StoredEvent]:
         """Yield every committed event after ``after_seq``; see :meth:`Recorder.subscribe`.

@@ -91,9 +91,11 @@ class WriterStats:
 
 @dataclass(slots=True)
 class _Call:
-    # Runs on the write connection between batches (diagnostics such as PRAGMA queries).
+    # Runs on the write connection between batches (diagnostics such as PRAGMA queries,
+    # or a copy of a whole log into this one).
     function: Callable[[AsyncConnection], Awaitable[Any]]
     future: asyncio.Future[Any]
+    writes: bool = False  # It writes events: drop the caches once it has run.
 
 
 class GroupCommitWriter:
@@ -178,14 +180,21 @@ class GroupCommitWriter:
         self._enqueue(Append(stream, batch, expected_version, future))
         return future
 
-    async def call(self, function: Callable[[AsyncConnection], Awaitable[T]]) -> T:
+    async def call(
+        self, function: Callable[[AsyncConnection], Awaitable[T]], *, writes: bool = False
+    ) -> T:
         """Run ``function`` on the write connection between two batches.
+
+        Args:
+            function: What to run; no batch runs meanwhile.
+            writes: ``function`` writes events (in a transaction of its own): the writer
+                forgets what it knew of the log once it has run, whatever the outcome.
 
         Raises:
             StoreClosedError: The writer is stopping or stopped.
         """
         future: asyncio.Future[T] = asyncio.get_running_loop().create_future()
-        self._enqueue(_Call(function, future))
+        self._enqueue(_Call(function, future, writes))
         return await future
 
     async def stop(self) -> None:
@@ -413,9 +422,13 @@ class GroupCommitWriter:
         try:
             result = await call.function(self._connection)
         except Exception as exc:
+            if call.writes:
+                self._forget_caches()
             if not call.future.done():
                 call.future.set_exception(exc)
         else:
+            if call.writes:
+                self._forget_caches()
             if not call.future.done():
                 call.future.set_result(result)
 

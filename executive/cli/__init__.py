@@ -18,6 +18,7 @@ from executive.cli import (
     export,
     fork,
     log,
+    migrate,
     ops,
     recording,
     replay,
@@ -44,6 +45,7 @@ COMMANDS: list[ModuleType] = [
     fork,
     export,
     verify,
+    migrate,
 ]
 
 
