@@ -44,25 +44,24 @@ def url() -> Iterator[str]:
         yield database
 
 
-async def follow_subscription(
-    store: SQLRecorder, seen: list[StoredEvent], done: asyncio.Event
-) -> None:
+END = "test.End"  # The last event of the test's log: followers stop at it.
+
+
+async def follow_subscription(store: SQLRecorder, seen: list[StoredEvent]) -> None:
     async with contextlib.aclosing(store.subscribe()) as events:
         async for event in events:
             seen.append(event)
-            if done.is_set() and event.seq >= await store.head_seq():
+            if event.type == END:
                 return
 
 
-async def follow_table(store: SQLRecorder, seen: list[StoredEvent], done: asyncio.Event) -> None:
+async def follow_table(store: SQLRecorder, seen: list[StoredEvent]) -> None:
     last = 0
-    while True:
+    while not seen or seen[-1].type != END:
         page = await store.read_all(after_seq=last, limit=50)
         seen.extend(page)
         if page:
             last = page[-1].seq
-        elif done.is_set() and last >= await store.head_seq():
-            return
         else:
             await asyncio.sleep(0.005)
 
@@ -76,12 +75,11 @@ async def test_followers_see_every_committed_event_once_in_order(url: str) -> No
     writers = [await open_postgres(url) for _ in range(STORES)]
     await readers.append("start", [NewEvent("test.Start", b"")], NO_STREAM)
     try:
-        done = asyncio.Event()
         seen: dict[str, list[StoredEvent]] = {"quiet": [], "writing": [], "table": []}
         followers = [
-            asyncio.create_task(follow_subscription(readers, seen["quiet"], done)),
-            asyncio.create_task(follow_subscription(writers[0], seen["writing"], done)),
-            asyncio.create_task(follow_table(readers, seen["table"], done)),
+            asyncio.create_task(follow_subscription(readers, seen["quiet"])),
+            asyncio.create_task(follow_subscription(writers[0], seen["writing"])),
+            asyncio.create_task(follow_table(readers, seen["table"])),
         ]
         processes = [
             await asyncio.create_subprocess_exec(
@@ -119,7 +117,7 @@ async def test_followers_see_every_committed_event_once_in_order(url: str) -> No
         stop.set()
         await asyncio.wait_for(asyncio.gather(*appenders), 30)
         raw_committed = await asyncio.wait_for(raw, 30)
-        done.set()
+        await writers[-1].append("end", [NewEvent(END, b"")], NO_STREAM)
         await asyncio.wait_for(asyncio.gather(*followers), 30)
 
         assert all(p.returncode == 0 for p in processes)
@@ -134,7 +132,8 @@ async def test_followers_see_every_committed_event_once_in_order(url: str) -> No
         assert all(by_seq[t[0]] == t for t in told)
         raw_in_log = [e for e in log if e.stream == "raw"]
         assert len(raw_in_log) == raw_committed > 0
-        assert total == 1 + len(told) + raw_committed  # nothing else, nothing rolled back
+        # Nothing else (the first and the last event), nothing rolled back.
+        assert total == 2 + len(told) + raw_committed
         for name, events in seen.items():
             assert [e.seq for e in events] == list(range(1, total + 1)), name
             assert events == log, name
