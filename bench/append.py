@@ -1,6 +1,7 @@
 """Append throughput of the event store next to a raw ``sqlite3`` group-commit writer.
 
-Run as ``python -m bench.append [--events N] [--appenders 1 50] [--rounds R]``. Each
+Run as ``python -m bench.append [--events N] [--appenders 1 50] [--rounds R]``; with
+``--db postgresql+asyncpg://...`` on PostgreSQL instead (:mod:`bench.append_postgres`). Each
 scenario has ``A`` concurrent appenders, each appending to its own stream with the
 correct expected version, ``--per-append`` events of ``--size`` bytes per call, ``N``
 events in total. Both contenders get a fresh temporary file with WAL and
@@ -252,13 +253,24 @@ def main() -> None:
     parser.add_argument("--size", type=int, default=200, help="payload bytes")
     parser.add_argument("--rounds", type=int, default=25, help="blocks per writer and scenario")
     parser.add_argument(
+        "--db",
+        metavar="URL",
+        help="a PostgreSQL server (postgresql+asyncpg://USER@HOST:PORT/DB) to measure on "
+        "instead of SQLite; the benchmark creates and drops databases of its own there",
+    )
+    parser.add_argument(
         "--raw-without-hash",
         action="store_true",
         help="raw rows without the hash column: the whole cost of tamper evidence",
     )
     args = parser.parse_args()
     scenarios = [Scenario(a, args.events, args.per_append, args.size) for a in args.appenders]
-    table = run(scenarios, args.rounds, hash_column=not args.raw_without_hash)
+    if args.db:
+        from bench import append_postgres
+
+        table = append_postgres.run(scenarios, args.rounds, args.db)
+    else:
+        table = run(scenarios, args.rounds, hash_column=not args.raw_without_hash)
     Console().print(asyncio.run(table))
 
 

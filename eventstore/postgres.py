@@ -55,7 +55,6 @@ from .session import (
     StreamHead,
     compile_insert,
     head_query,
-    stream_head_query,
     to_head,
     to_stream_head,
 )
@@ -68,6 +67,14 @@ CHANNEL: Final = "eventstore_events"
 
 _APPEND_LOCK: Final = "LOCK TABLE events IN EXCLUSIVE MODE"
 _BEGIN_AND_LOCK: Final = "BEGIN; " + _APPEND_LOCK
+# The last event of each stream named in $1, one index probe each (absent streams: no row).
+# One round trip for a whole batch's streams: after another writer moved the head, the
+# writer must learn every stream of its batch again.
+_STREAM_HEADS: Final = (
+    "SELECT s.stream, last.version, last.hash FROM unnest($1::varchar[]) AS s(stream)"
+    " CROSS JOIN LATERAL (SELECT version, hash FROM events WHERE events.stream = s.stream"
+    " ORDER BY version DESC LIMIT 1) AS last"
+)
 # Upgraders of one database wait for each other (two executives starting at once).
 _MIGRATION_LOCK_KEY: Final = 0x65_76_65_6E_74_73  # "events"
 
@@ -108,8 +115,6 @@ class _AsyncpgWriteSession:
         self._insert_sql, positional = compile_insert(dialect)
         assert positional  # numeric_dollar: $1 .. $7 in ROW_KEYS order
         self._head_sql = str(head_query().compile(dialect=dialect))
-        # The stream is bound once ($1) however often the query names it.
-        self._stream_head_sql = str(stream_head_query().compile(dialect=dialect))
 
     async def lock(self) -> Head:
         db = self._db
@@ -125,11 +130,12 @@ class _AsyncpgWriteSession:
         db = self._db
         try:
             head = to_head(await db.fetchrow(self._head_sql))
-            sql = self._stream_head_sql
-            found = {s: to_stream_head(await db.fetchrow(sql, s)) for s in streams}
+            rows = await db.fetch(_STREAM_HEADS, list(streams)) if streams else []
         except BaseException:
             await self._abort()
             raise
+        found = dict.fromkeys(streams, to_stream_head(None))
+        found.update((stream, (version, digest)) for stream, version, digest in rows)
         return head, found
 
     async def commit(self, rows: Sequence[Row], after_commit: AfterCommit | None) -> None:

@@ -1,7 +1,8 @@
 """A real `executive serve` subprocess to SIGKILL, and its log read behind its back.
 
-The log is read with plain sqlite3 and decoded from the events' type names, not through the
-executive or the event store, so the checks do not share the code they check.
+The log is read with plain sqlite3 (or asyncpg, for a log in PostgreSQL) and decoded from the
+events' type names, not through the executive or the event store, so the checks do not share
+the code they check.
 """
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ from executive_pb.executive.v1 import audit_pb2, events_pb2
 from google.protobuf import message_factory
 from google.protobuf.message import Message
 
+from tests import pg
+
 REPO = Path(__file__).resolve().parents[2]
 SERVING = re.compile(r"serving on (\S+)")
 
@@ -38,7 +41,7 @@ class Server:
 
     def __init__(
         self,
-        db: Path,
+        db: Path | str,
         *,
         max_operations: int = 1,
         args: Sequence[str] = (),
@@ -47,7 +50,10 @@ class Server:
         self.db = db
         self.max_operations = max_operations
         self.args = list(args)
-        self.workdir = workdir or db.parent
+        if workdir is None:
+            assert isinstance(db, Path), "a server on a PostgreSQL log needs a workdir"
+            workdir = db.parent
+        self.workdir = workdir
         self.runs = 0
         self.proc: subprocess.Popen[bytes] | None = None
         self.address = ""
@@ -214,13 +220,15 @@ class Log:
     streams: dict[str, list[Message]] = field(default_factory=dict)
 
     @classmethod
-    def read(cls, db: Path) -> Log:
-        # Read-only: the executive opens the file next, not us; a WAL left by a kill is read
-        # as SQLite reads it, up to its last commit.
-        with closing(sqlite3.connect(f"file:{db}?mode=ro", uri=True)) as conn:
-            rows = conn.execute(
-                "SELECT seq, stream, version, type, data, recorded_at FROM events ORDER BY seq"
-            ).fetchall()
+    def read(cls, db: Path | str) -> Log:
+        sql = "SELECT seq, stream, version, type, data, recorded_at FROM events ORDER BY seq"
+        if isinstance(db, str):  # a PostgreSQL URL: what is committed
+            rows = pg.run_blocking(pg.fetch(db, sql))
+        else:
+            # Read-only: the executive opens the file next, not us; a WAL left by a kill is
+            # read as SQLite reads it, up to its last commit.
+            with closing(sqlite3.connect(f"file:{db}?mode=ro", uri=True)) as conn:
+                rows = conn.execute(sql).fetchall()
         log = cls([LogEvent(*row) for row in rows])
         for event in log.events:
             log.streams.setdefault(event.stream, []).append(event.message())

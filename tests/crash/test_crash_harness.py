@@ -34,6 +34,7 @@ from google.protobuf.message import Message
 from eventstore import NO_STREAM, open_sqlite
 from executive import codec
 from executive.client import ExecutiveClient, metadata_of, state_of
+from tests import pg
 from tests.conftest import log, task, tree
 from tests.crash import oracle
 from tests.crash.driver import Driver, Killed, blackboard_of
@@ -98,7 +99,7 @@ def server(tmp_path: Path) -> Iterator[Server]:
     s.kill()
 
 
-def log_problems(db: Path, acks: list[Ack]) -> tuple[Log, list[str]]:
+def log_problems(db: Path | str, acks: list[Ack]) -> tuple[Log, list[str]]:
     """(a), (b) and (d) on the log as it is now."""
     the_log = Log.read(db)
     ops = the_log.operations()
@@ -209,13 +210,18 @@ class ChaosSummary:
 
 
 def chaos(
-    workdir: Path, seed: int, kills: int, references: dict[str, dict[str, Any]]
+    workdir: Path,
+    seed: int,
+    kills: int,
+    references: dict[str, dict[str, Any]],
+    db: Path | str | None = None,
 ) -> ChaosSummary:
-    """One executive on one log, killed `kills` times at random moments while a seeded
-    random client drives it; every check after every kill; then everything run to its end."""
+    """One executive on one log (a SQLite file in `workdir` unless `db` names another), killed
+    `kills` times at random moments while a seeded random client drives it; every check after
+    every kill; then everything run to its end."""
     rng = random.Random(seed)
-    db = workdir / "executive.db"
-    server = Server(db, max_operations=6)
+    db = workdir / "executive.db" if db is None else db
+    server = Server(db, max_operations=6, workdir=workdir)
     driver = Driver(rng, references, max_operations=6)
     context = f"(seed {seed}, db {db})"
     summary = ChaosSummary(kills=kills)
@@ -321,6 +327,23 @@ def test_random_kills_lose_no_acknowledged_command_and_rerun_no_finished_node(
     assert total.kills == KILLS
     assert total.interrupted >= KILLS // 3
     assert total.calls_cut > 0 and total.recovered_ok >= KILLS // 4
+
+
+@pytest.mark.timeout(max(120, 8 * KILLS))
+def test_random_kills_on_a_postgres_log(
+    tmp_path: Path, references: dict[str, dict[str, Any]]
+) -> None:
+    # The same chaos with the log in PostgreSQL: a kill mid-append leaves a transaction the
+    # server rolls back; what was acknowledged was committed. A third of the kills.
+    kills = max(4, KILLS // 3)
+    with pg.temporary_database() as url:
+        summary = chaos(tmp_path, SEED + 2, kills, references, db=url)
+    print(
+        f"\n{summary.kills} kills on PostgreSQL, {summary.acks} acknowledged commands, "
+        f"{summary.events} events, {summary.interrupted} interrupted, "
+        f"{summary.recovered_ok} resumed to SUCCEEDED"
+    )
+    assert summary.kills == kills and summary.interrupted >= kills // 3
 
 
 # --- kills at chosen moments ----------------------------------------------------------------

@@ -13,6 +13,7 @@ Three layers, all checked against the same table (`executive.lifecycle`):
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import os
 import re
 import shutil
@@ -46,13 +47,14 @@ from hypothesis.stateful import (
 )
 
 from bt.load import load_tree
-from eventstore import StoredEvent, open_sqlite
+from eventstore import StoredEvent, open_store
 from executive import aggregate, codec, lifecycle, views
 from executive.aggregate import OperationState, evolve, fold, stream_name
 from executive.application import EXECUTIVE_STREAM
 from executive.client import metadata_of, state_of
 from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
 from executive.runtime import default_skills
+from tests import pg
 from tests.conftest import NOOP, Cell, fail, log, tree, wait
 
 S = run_metadata_pb2.RunMetadata.State
@@ -244,12 +246,12 @@ trees = st.recursive(leaves, _composites, max_leaves=5).map(
 
 
 class LogReader:
-    """A second connection to the executive's SQLite log (WAL: it reads while the server
-    writes), on an event loop of its own."""
+    """A second connection to the executive's log (a SQLite file in WAL mode, or a
+    PostgreSQL database: it reads while the server writes), on an event loop of its own."""
 
-    def __init__(self, db: Path) -> None:
+    def __init__(self, db: Path | str) -> None:
         self._loop = asyncio.new_event_loop()
-        self._store = self._loop.run_until_complete(open_sqlite(db))
+        self._store = self._loop.run_until_complete(open_store(db))
 
     def stream(self, name: str) -> list[StoredEvent]:
         return self._loop.run_until_complete(self._store.read_stream(name))
@@ -309,12 +311,20 @@ def assert_rebuild_equals_live(cell: Cell, reader: LogReader, name: str) -> RunM
 class LifecycleMachine(RuleBasedStateMachine):
     """Random commands against a real executive; the model is the lifecycle table."""
 
+    postgres = False  # the log in a PostgreSQL database of its own, not a SQLite file
+
     def __init__(self) -> None:
         super().__init__()
         self.dir = Path(tempfile.mkdtemp(prefix="lifecycle-props-"))
+        self.databases = contextlib.ExitStack()
         self.cell: Cell | None = None
         self.reader: LogReader | None = None
-        self.cell = Cell(self.dir / "executive.db")
+        db = (
+            self.databases.enter_context(pg.temporary_database())
+            if self.postgres
+            else self.dir / "executive.db"
+        )
+        self.cell = Cell(db)
         self.reader = LogReader(self.cell.db)
         self.name: str | None = None  # the operation that exists, if any
         self.gone: list[str] = []  # operations deleted (their names are NOT_FOUND now)
@@ -329,6 +339,7 @@ class LifecycleMachine(RuleBasedStateMachine):
                     self.cell.close()
             finally:
                 shutil.rmtree(self.dir, ignore_errors=True)
+                self.databases.close()
 
     # -- helpers --------------------------------------------------------------------------------
 
@@ -618,13 +629,25 @@ class LifecycleMachine(RuleBasedStateMachine):
             assert_rebuild_equals_live(self._cell, self._log, self.name)
 
 
+class PostgresLifecycleMachine(LifecycleMachine):
+    """The same machine with the executive's log on PostgreSQL."""
+
+    postgres = True
+
+
 TestLifecycle = pytest.mark.timeout(300)(LifecycleMachine.TestCase)
-# Modest for CI; LIFECYCLE_EXAMPLES=300 LIFECYCLE_STEPS=25 for a deeper hunt.
+TestLifecyclePostgres = pytest.mark.timeout(300)(PostgresLifecycleMachine.TestCase)
+# Modest for CI; LIFECYCLE_EXAMPLES=300 LIFECYCLE_STEPS=25 for a deeper hunt (PostgreSQL
+# gets half as many examples: the same code above the log).
 TestLifecycle.settings = settings(
     max_examples=int(os.environ.get("LIFECYCLE_EXAMPLES", "15")),
     stateful_step_count=int(os.environ.get("LIFECYCLE_STEPS", "12")),
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow],
+)
+TestLifecyclePostgres.settings = settings(
+    TestLifecycle.settings,
+    max_examples=max(1, TestLifecycle.settings.max_examples // 2),
 )
 
 
