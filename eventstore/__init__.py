@@ -18,6 +18,7 @@ from .backends import describe_location, is_database_url, open_store
 from .chain import GENESIS, Head
 from .copy import CopyReport, copy_log
 from .postgres import PostgresRecorder, open_postgres
+from .postgres_lease import FencedError, Lease, LeaseHeldError
 from .recorder import (
     ANY_VERSION,
     NO_STREAM,
@@ -43,8 +44,11 @@ __all__ = [
     "ConcurrencyError",
     "CopyReport",
     "EventStoreError",
+    "FencedError",
     "Head",
     "HeadMismatchError",
+    "Lease",
+    "LeaseHeldError",
     "NewEvent",
     "PostgresRecorder",
     "Problem",

@@ -38,17 +38,21 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import secrets
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, Final
 
+import asyncpg
 from sqlalchemy import URL, Select, make_url, pool, text
 from sqlalchemy.engine import Connection
 from sqlalchemy.ext.asyncio import AsyncConnection, AsyncEngine, create_async_engine
 
-from ._sql import translate_errors
+from . import postgres_lease
+from ._sql import copy_error, translate_errors
 from .chain import Head
 from .migrate import upgrade_to_head
+from .postgres_lease import FencedError, Lease
+from .recorder import StorageError, StoreClosedError
 from .session import (
     AfterCommit,
     Row,
@@ -105,22 +109,52 @@ def postgres_url(location: str | URL) -> URL:
     return url.set(drivername="postgresql+asyncpg")
 
 
+class _Fence:
+    """The lease a store's appends are checked against (see eventstore.postgres_lease)."""
+
+    def __init__(self) -> None:
+        self.lease: Lease | None = None
+        self.lost: FencedError | None = None
+        self.on_lost: Callable[[FencedError], None] | None = None
+
+    def lose(self, error: FencedError) -> None:
+        if self.lost is None:
+            self.lost = error
+            if self.on_lost is not None:
+                self.on_lost(error)
+
+
 class _AsyncpgWriteSession:
     """The writer's :class:`~eventstore.session.SharedWriteSession`, on the asyncpg
     connection under the writer's SQLAlchemy connection."""
 
-    def __init__(self, driver: Any, dialect: Any, token: str) -> None:
+    def __init__(self, driver: Any, dialect: Any, token: str, fence: _Fence) -> None:
         self._db = driver  # asyncpg.Connection
         self._token = token
+        self._fence = fence
+        self._fence_sql = postgres_lease.fence_query()
         self._insert_sql, positional = compile_insert(dialect)
         assert positional  # numeric_dollar: $1 .. $7 in ROW_KEYS order
         self._head_sql = str(head_query().compile(dialect=dialect))
 
     async def lock(self) -> Head:
+        fence = self._fence
+        if fence.lost is not None:
+            raise copy_error(fence.lost)
+        lease = fence.lease
         db = self._db
         await db.execute(_BEGIN_AND_LOCK)
         try:
-            return to_head(await db.fetchrow(self._head_sql))
+            if lease is None:
+                return to_head(await db.fetchrow(self._head_sql))
+            # Fenced: the lease's epoch is read under the same lock as the head, in the
+            # transaction that appends.
+            seq, digest, epoch = await db.fetchrow(self._fence_sql, lease.name)
+            if epoch != lease.epoch:
+                fence.lose(FencedError(lease.name, lease.epoch, epoch or 0))
+                assert fence.lost is not None
+                raise copy_error(fence.lost)
+            return to_head(None if seq is None else (seq, digest))
         except BaseException:
             await self._abort()
             raise
@@ -175,6 +209,7 @@ class PostgresRecorder(SQLRecorder):
         **kwargs: Any,
     ) -> None:
         self._token = secrets.token_hex(8)
+        self._fence = _Fence()
         super().__init__(write_engine, read_engine, session=self._make_session, **kwargs)
         self.url = url
         self._listen_engine = listen_engine
@@ -182,7 +217,71 @@ class PostgresRecorder(SQLRecorder):
 
     async def _make_session(self, connection: AsyncConnection) -> _AsyncpgWriteSession:
         raw = await connection.get_raw_connection()
-        return _AsyncpgWriteSession(raw.driver_connection, connection.dialect, self._token)
+        return _AsyncpgWriteSession(
+            raw.driver_connection, connection.dialect, self._token, self._fence
+        )
+
+    # --- leases (eventstore.postgres_lease) ---------------------------------------------
+
+    async def acquire_lease(self, name: str, owner: str, ttl: float) -> Lease:
+        """Take the lease ``name`` for ``owner`` for ``ttl`` seconds, if it is free or
+        expired (a takeover raises its epoch); see :func:`postgres_lease.acquire`.
+
+        Raises:
+            LeaseHeldError: Another owner holds it.
+            StorageError: The database failed.
+        """
+
+        async def take(connection: AsyncConnection) -> Lease:
+            raw = await connection.get_raw_connection()
+            return await postgres_lease.acquire(raw.driver_connection, name, owner, _us(ttl))
+
+        with _driver_errors("acquire a lease"):
+            return await self._writer.call(take)
+
+    async def renew_lease(self, lease: Lease, ttl: float) -> Lease:
+        """Extend the lease ``ttl`` seconds from now.
+
+        Raises:
+            FencedError: It was taken over; if this store is fenced with it, the store
+                refuses appends from now on.
+            StorageError: The database failed (the lease may still expire: retry).
+        """
+        try:
+            return await self._on_read_connection(postgres_lease.renew, lease, _us(ttl))
+        except FencedError as exc:
+            if self._fence.lease is not None and self._fence.lease.epoch == lease.epoch:
+                self._fence.lose(exc)
+            raise
+
+    async def release_lease(self, lease: Lease) -> None:
+        """Let the lease expire now, so that a standby takes it at once."""
+        await self._on_read_connection(postgres_lease.release, lease)
+
+    async def lease(self, name: str) -> Lease | None:
+        """The lease ``name`` as the database has it (None if nobody ever took it)."""
+        return await self._on_read_connection(postgres_lease.read, name)  # type: ignore[no-any-return]
+
+    def fence(self, lease: Lease, *, on_lost: Callable[[FencedError], None] | None = None) -> None:
+        """Check every later append against ``lease``'s epoch, inside its transaction: once
+        the lease is taken over, appends are refused with :class:`FencedError` and
+        ``on_lost`` is called (once, on the event loop)."""
+        self._fence.lease = lease
+        self._fence.lost = None
+        self._fence.on_lost = on_lost
+
+    @property
+    def fenced_out(self) -> FencedError | None:
+        """Why appends are refused, once the fencing lease was taken over."""
+        return self._fence.lost
+
+    async def _on_read_connection(self, function: Any, *args: Any) -> Any:
+        if self.closed:
+            raise StoreClosedError("the event store is closed")
+        with _driver_errors("lease"):
+            async with self._read_engine.connect() as connection:
+                raw = await connection.get_raw_connection()
+                return await function(raw.driver_connection, *args)
 
     async def start(self) -> None:
         """Listen for other writers' commits, then start the writer.
@@ -225,6 +324,21 @@ class PostgresRecorder(SQLRecorder):
         return [tuple(record) for record in records]
 
 
+@contextlib.contextmanager
+def _driver_errors(action: str) -> Iterator[None]:
+    """:func:`translate_errors` for calls straight to asyncpg (whose errors SQLAlchemy
+    never saw)."""
+    try:
+        with translate_errors(action):
+            yield
+    except (asyncpg.PostgresError, asyncpg.InterfaceError, OSError) as exc:
+        raise StorageError(f"{action} failed: {type(exc).__name__}: {exc}") from exc
+
+
+def _us(seconds: float) -> int:
+    return int(seconds * 1_000_000)
+
+
 def _upgrade_locked(connection: Connection) -> None:
     """Upgrade to the head revision, after any other upgrader of the database."""
     connection.execute(text("SELECT pg_advisory_xact_lock(:key)"), {"key": _MIGRATION_LOCK_KEY})
@@ -250,6 +364,7 @@ async def open_postgres(
     max_batch_events: int = 10_000,
     subscriber_buffer: int = 10_000,
     head_file: str | Path | None = None,
+    stalled_transaction_timeout: float = 5.0,
 ) -> PostgresRecorder:
     """Open an event store in a PostgreSQL database (which must exist).
 
@@ -264,6 +379,10 @@ async def open_postgres(
         max_batch_events: Close a batch once it holds this many events.
         subscriber_buffer: Live events buffered per subscription.
         head_file: As for :func:`eventstore.open_sqlite`.
+        stalled_transaction_timeout: Seconds after which the server ends a transaction
+            of the writer that waits for its client (``idle_in_transaction_session_timeout``):
+            a writer paused mid-append (a stopped process, a partition) would otherwise hold
+            the append lock, and every other writer and a lease takeover would wait for it.
 
     Returns:
         The open store; close it with ``await store.close()`` or ``async with``.
@@ -278,7 +397,14 @@ async def open_postgres(
     if head_file is not None:
         head_file = await asyncio.to_thread(Path(head_file).resolve)
     await _migrate(database)
-    write_engine = create_async_engine(database, pool_size=1, max_overflow=0)
+    # The server ends a transaction its client stalls in (milliseconds).
+    stalled_ms = str(int(stalled_transaction_timeout * 1000))
+    write_engine = create_async_engine(
+        database,
+        pool_size=1,
+        max_overflow=0,
+        connect_args={"server_settings": {"idle_in_transaction_session_timeout": stalled_ms}},
+    )
     # Reads are single statements: AUTOCOMMIT keeps no transaction open between them.
     read_engine = create_async_engine(
         database, pool_size=read_pool_size, max_overflow=0, isolation_level="AUTOCOMMIT"

@@ -21,7 +21,7 @@ from sqlalchemy import (
     UniqueConstraint,
 )
 
-__all__ = ["events", "metadata"]
+__all__ = ["events", "leases", "metadata"]
 
 # Deterministic constraint names so migrations can refer to them on every backend.
 metadata = MetaData(
@@ -50,4 +50,17 @@ events = Table(
     # column serves every per-stream lookup, so a separate index on stream alone would
     # only cost one more B-tree write per event.
     UniqueConstraint("stream", "version"),
+)
+
+leases = Table(
+    "leases",
+    metadata,
+    # What the lease is for (e.g. "executive": the right to append to this log).
+    Column("name", String, primary_key=True),
+    Column("owner", String, nullable=False),
+    # The fencing token: raised by every takeover, checked inside every fenced append's
+    # transaction (eventstore.postgres_lease).
+    Column("epoch", BigInteger, nullable=False),
+    # Microseconds since the epoch, on the database server's clock.
+    Column("expires_at", BigInteger, nullable=False),
 )
