@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import dataclasses
 import logging
 import signal
 import threading
@@ -18,6 +19,7 @@ from grpc_health.v1 import health
 
 from eventstore import EventStoreError, StorageError, describe_location, open_store, verify
 from executive.application import Executive, ExecutiveConfig
+from executive.ownership import LeaseKeeper, default_owner, take_log_lease
 from executive.recovery import RecoveryPolicy
 from executive.service.errors import wait_for_unfinished
 from executive.service.server import build_server
@@ -44,6 +46,9 @@ class ServeConfig:
     # Keep the log's head (seq, hash) in this file after every commit; on start the log must
     # still contain it, which detects a truncated tail. Best kept out of reach of the db's editors.
     head_file: Path | None = None
+    # On a shared PostgreSQL log: serve only while holding the log's lease (this long, in
+    # seconds, renewed), waiting as a standby until then; see executive.ownership.
+    lease_ttl: float | None = None
 
 
 def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
@@ -84,6 +89,8 @@ class RunningExecutive:
     port: int
     address: str
     health: health.aio.HealthServicer
+    lease: LeaseKeeper | None = None
+    lost_lease: asyncio.Event = dataclasses.field(default_factory=asyncio.Event)
 
     async def begin_stop(self) -> None:
         """Report NOT_SERVING and end every followed event stream, new ones at once.
@@ -103,6 +110,8 @@ class RunningExecutive:
             async with asyncio.timeout(max(grace, 1.0)):
                 await wait_for_unfinished()
         await self.app.close()
+        if self.lease is not None:
+            await self.lease.release()
         await self.app.store.close()
 
 
@@ -119,6 +128,16 @@ async def start_executive(
         store = await open_store(config.db, head_file=config.head_file)
     except EventStoreError as exc:
         raise StorageError(f"cannot open the event log {where}: {exc}") from exc
+    lost_lease = asyncio.Event()
+    keeper = None
+    if config.lease_ttl is not None:
+        try:  # as a standby until the lease is ours; the log is read only after that
+            keeper = await take_log_lease(
+                store, config.lease_ttl, default_owner(), lambda _: lost_lease.set()
+            )
+        except BaseException:
+            await store.close()
+            raise
     if config.verify_on_start:
         try:
             report = await verify(store, page_size=5000)  # fewer round trips at start-up
@@ -153,11 +172,14 @@ async def start_executive(
         await store.close()
         raise
     host = config.listen.rsplit(":", 1)[0]
-    return RunningExecutive(app, server, port, f"{host}:{port}", health_servicer)
+    return RunningExecutive(
+        app, server, port, f"{host}:{port}", health_servicer, keeper, lost_lease
+    )
 
 
-async def serve(config: ServeConfig) -> None:
-    """Serve until SIGINT or SIGTERM, then stop gracefully."""
+async def serve(config: ServeConfig) -> int:
+    """Serve until SIGINT or SIGTERM (then stop gracefully: 0) or until another executive
+    took the log's lease over (then stop: 4, its appends are refused anyway)."""
     running = await start_executive(config)
     where = describe_location(config.db)
     log.info("executive serving on %s (log %s)", running.address, where)
@@ -167,8 +189,12 @@ async def serve(config: ServeConfig) -> None:
     for sig in (signal.SIGINT, signal.SIGTERM):
         with contextlib.suppress(NotImplementedError):
             loop.add_signal_handler(sig, stop.set)
-    await stop.wait()
+    waits = [asyncio.ensure_future(stop.wait()), asyncio.ensure_future(running.lost_lease.wait())]
+    await asyncio.wait(waits, return_when=asyncio.FIRST_COMPLETED)
+    for waiting in waits:
+        waiting.cancel()
     await running.stop()
+    return 4 if running.lost_lease.is_set() else 0
 
 
 class EmbeddedExecutive:

@@ -49,6 +49,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="write the log's head (seq and hash) here after every commit; on start the log "
         "must still contain it (a cut-off tail is refused)",
     )
+    p.add_argument(
+        "--lease-ttl",
+        type=float,
+        metavar="SECONDS",
+        help="on a PostgreSQL log shared by several executives: serve only while holding "
+        "the log's lease (renewed every third of SECONDS), as a standby until then; an "
+        "executive that loses it stops (exit 4)",
+    )
     p.set_defaults(handler=cmd_serve)
 
 
@@ -64,6 +72,8 @@ def cmd_serve(args: argparse.Namespace) -> int:
         meshcat=args.meshcat,
         verify_on_start=not args.no_verify,
         head_file=args.head_file,
+        lease_ttl=args.lease_ttl,
     )
-    asyncio.run(serve(config))
-    return 0
+    if args.lease_ttl is not None and not isinstance(config.db, str):
+        raise SystemExit("--lease-ttl needs a PostgreSQL log (--db postgresql+asyncpg://...)")
+    return asyncio.run(serve(config))

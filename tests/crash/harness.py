@@ -141,6 +141,21 @@ class Server:
                 self.address = match.group(1)
                 return self.address
 
+    def wait_for_line(self, text: str, timeout: float) -> str:
+        """Wait for a stdout line of the spawned process containing `text` (before it
+        serves: a standby says so)."""
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                line = self._lines.get(timeout=max(deadline - time.monotonic(), 0.01))
+            except queue.Empty:
+                raise ServerError(f"no {text!r} line after {timeout} s: {self.stderr()}") from None
+            if line is None:
+                raise ServerError(f"the server exited before {text!r}: {self.stderr()}")
+            self.output.append(line)
+            if text in line:
+                return line
+
     def signal_kill(self) -> None:
         """Send SIGKILL and return at once (from another thread); `kill()` then reaps."""
         proc = self.proc
