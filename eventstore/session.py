@@ -107,6 +107,10 @@ class DriverThreadSession(Protocol):
         """
         ...
 
+    async def close(self) -> None:
+        """End the thread and close its connection, after the jobs submitted before."""
+        ...
+
 
 @runtime_checkable
 class SharedWriteSession(WriteSession, Protocol):

@@ -15,14 +15,15 @@ The writer keeps the driver's implicit BEGIN before the batch's INSERT; its
 transactions hold nothing but that INSERT (the writer trusts its caches, being the
 only writer). Readers run in autocommit, one statement each.
 
-The writer's batches run on the aiosqlite connection's own thread, straight on the
-sqlite3 connection underneath SQLAlchemy (:class:`_DriverThreadSession`): the writer
-plans, inserts and commits there and answers the appenders with one callback per batch,
-where going through SQLAlchemy's cursor adapter would cost four round trips (create,
+The writer's batches run on a thread of the store's own that owns the writer's stdlib
+``sqlite3`` connection (:class:`_WriterThread`): the writer plans, inserts and commits
+there and answers the appenders with one callback per batch, where going through
+SQLAlchemy's aiosqlite adapter would cost four round trips to aiosqlite's thread (create,
 execute, close, commit) and an awaiting task several turns of the loop. At group-commit
 rates these hops, not SQLite, limit throughput. The SQL is still compiled by SQLAlchemy
 Core, and driver errors are wrapped in SQLAlchemy's exception types, so the store
-translates them as usual.
+translates them as usual. The SQLAlchemy write engine keeps one connection for the
+writer's calls between batches (diagnostics, restoring a copied log).
 """
 
 from __future__ import annotations
@@ -30,7 +31,9 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import sqlite3
+import threading
 from collections.abc import Callable, Sequence
+from functools import partial
 from pathlib import Path
 from queue import SimpleQueue
 from typing import Any
@@ -46,9 +49,9 @@ from ._sql import translate_errors
 from .chain import Head
 from .migrate import upgrade_to_head
 from .session import (
-    CoreWriteSession,
     Row,
     StreamHead,
+    WriteSessionFactory,
     compile_insert,
     head_query,
     stream_head_query,
@@ -62,19 +65,24 @@ __all__ = ["SQLiteRecorder", "open_sqlite"]
 _PRAGMA_NAMES = ("journal_mode", "synchronous", "busy_timeout")
 
 
-# aiosqlite runs every call as a function on its connection's thread, taken from the
-# queue ``_tx`` as ``(future, function)``; with no future it answers nothing. Putting our
-# own job there lets the writer run its batches on that thread (see eventstore.writer).
-# Both have been there since aiosqlite's first releases; without them the writer uses the
-# public API through SQLAlchemy (CoreWriteSession).
-def _driver_queue(driver: Any) -> SimpleQueue[Any] | None:
-    queue = getattr(driver, "_tx", None)
-    return queue if isinstance(queue, SimpleQueue) and hasattr(driver, "_conn") else None
-
-
 def _direct_driver(driver: Any) -> aiosqlite.Connection | None:
     """The aiosqlite connection to read scan pages from directly, if the driver is one."""
     return driver if isinstance(driver, aiosqlite.Connection) else None
+
+
+def _apply_pragmas(dbapi_connection: Any, busy_timeout_ms: int) -> None:
+    """Our PRAGMAs on one sqlite3 connection (see the module docstring)."""
+    cursor = dbapi_connection.cursor()
+    try:
+        # busy_timeout first, so that switching to WAL waits for other connections.
+        cursor.execute(f"PRAGMA busy_timeout = {int(busy_timeout_ms)}")
+        cursor.execute("PRAGMA journal_mode = WAL")
+        mode = cursor.fetchone()
+        if mode is None or str(mode[0]).lower() != "wal":
+            raise RuntimeError(f"SQLite refused journal_mode=WAL (got {mode!r})")
+        cursor.execute("PRAGMA synchronous = FULL")
+    finally:
+        cursor.close()
 
 
 def _install_pragmas(engine: Any, busy_timeout_ms: int, *, explicit_begin: bool) -> None:
@@ -91,17 +99,7 @@ def _install_pragmas(engine: Any, busy_timeout_ms: int, *, explicit_begin: bool)
     def _on_connect(dbapi_connection: DBAPIConnection, record: ConnectionPoolEntry) -> None:
         if explicit_begin:
             dbapi_connection.isolation_level = None  # type: ignore[attr-defined]
-        cursor = dbapi_connection.cursor()
-        try:
-            # busy_timeout first, so that switching to WAL waits for other connections.
-            cursor.execute(f"PRAGMA busy_timeout = {int(busy_timeout_ms)}")
-            cursor.execute("PRAGMA journal_mode = WAL")
-            mode = cursor.fetchone()
-            if mode is None or str(mode[0]).lower() != "wal":
-                raise RuntimeError(f"SQLite refused journal_mode=WAL (got {mode!r})")
-            cursor.execute("PRAGMA synchronous = FULL")
-        finally:
-            cursor.close()
+        _apply_pragmas(dbapi_connection, busy_timeout_ms)
 
     if explicit_begin:
 
@@ -110,34 +108,69 @@ def _install_pragmas(engine: Any, busy_timeout_ms: int, *, explicit_begin: bool)
             connection.exec_driver_sql("BEGIN IMMEDIATE")
 
 
-class _DriverThreadSession:
-    """A :class:`~eventstore.session.DriverThreadSession` on aiosqlite's own thread."""
+class _WriterThread:
+    """A :class:`~eventstore.session.DriverThreadSession` on a thread of its own that owns
+    the writer's stdlib ``sqlite3`` connection (its PRAGMAs are the store's)."""
 
-    def __init__(self, driver: aiosqlite.Connection, queue: SimpleQueue[Any], dialect: Any) -> None:
-        self._driver = driver
-        self._queue = queue
+    def __init__(self, path: Path, busy_timeout_ms: int, dialect: Any) -> None:
+        self._path = path
+        self._busy_timeout_ms = busy_timeout_ms
         self._insert_sql, positional = compile_insert(dialect)
         assert positional  # qmark
         self._head_sql = str(head_query().compile(dialect=dialect))
         stream_head = stream_head_query().compile(dialect=dialect)
         self._stream_head_sql = str(stream_head)
         self._stream_head_arity = len(stream_head.positiontup or ())
+        self._jobs: SimpleQueue[Callable[[], None] | None] = SimpleQueue()
+        self._db: sqlite3.Connection | None = None
+        self._thread = threading.Thread(target=self._run, name="eventstore-writer", daemon=True)
 
     @classmethod
-    async def create(cls, connection: AsyncConnection) -> _DriverThreadSession | CoreWriteSession:
-        """The session of the writer's connection: on aiosqlite's thread where possible."""
-        raw = await connection.get_raw_connection()
-        driver = raw.driver_connection
-        queue = _driver_queue(driver)
-        if queue is None:
-            return CoreWriteSession(connection)
-        return cls(driver, queue, connection.dialect)
+    def factory(cls, path: Path, busy_timeout_ms: int) -> WriteSessionFactory:
+        """The store's session factory: a writer thread on ``path``."""
+
+        async def create(connection: AsyncConnection) -> _WriterThread:
+            writer = cls(path, busy_timeout_ms, connection.dialect)
+            await writer._start()
+            return writer
+
+        return create
+
+    async def _start(self) -> None:
+        opened: asyncio.Future[None] = asyncio.get_running_loop().create_future()
+        self._thread.start()
+        self.submit(partial(self._open, asyncio.get_running_loop(), opened))
+        await opened
+
+    def _open(self, loop: asyncio.AbstractEventLoop, opened: asyncio.Future[None]) -> None:
+        try:
+            # Autocommit off (the default): sqlite3 BEGINs before the batch's INSERT.
+            db = sqlite3.connect(self._path, check_same_thread=True)
+            _apply_pragmas(db, self._busy_timeout_ms)
+        except Exception as exc:
+            error = DBAPIError.instance("connect", None, exc, sqlite3.Error)
+            loop.call_soon_threadsafe(_settle, opened, error)
+            self._jobs.put(None)  # Nothing more to do here.
+            return
+        self._db = db
+        loop.call_soon_threadsafe(_settle, opened, None)
+
+    def _run(self) -> None:
+        while (job := self._jobs.get()) is not None:
+            job()
+        if self._db is not None:
+            self._db.close()
 
     def submit(self, job: Callable[[], None]) -> None:
-        self._queue.put_nowait((None, job))
+        self._jobs.put(job)
+
+    async def close(self) -> None:
+        self._jobs.put(None)
+        await asyncio.to_thread(self._thread.join)
 
     def load_now(self, streams: Sequence[str]) -> tuple[Head, dict[str, StreamHead]]:
-        db: sqlite3.Connection = self._driver._conn
+        db = self._db
+        assert db is not None
         head_sql, stream_sql, arity = self._head_sql, self._stream_head_sql, self._stream_head_arity
         try:
             # Plain SELECTs: the driver opens no transaction for them.
@@ -151,7 +184,8 @@ class _DriverThreadSession:
         return head, found
 
     def commit_now(self, rows: Sequence[Row]) -> None:
-        db: sqlite3.Connection = self._driver._conn
+        db = self._db
+        assert db is not None
         try:
             # The driver BEGINs before it. Plain tuples: sqlite3 binds a tuple subclass
             # (StoredEvent) through the generic sequence protocol, which costs more per
@@ -164,6 +198,15 @@ class _DriverThreadSession:
                 if db.in_transaction:
                     db.rollback()
             raise DBAPIError.instance(self._insert_sql, None, exc, sqlite3.Error) from exc
+
+
+def _settle(future: asyncio.Future[None], error: BaseException | None) -> None:
+    if future.done():
+        return
+    if error is None:
+        future.set_result(None)
+    else:
+        future.set_exception(error)
 
 
 def _migrate(path: Path, busy_timeout_ms: int) -> None:
@@ -301,7 +344,7 @@ async def open_sqlite(
         max_batch_requests=max_batch_requests,
         max_batch_events=max_batch_events,
         subscriber_buffer=subscriber_buffer,
-        session=_DriverThreadSession.create,
+        session=_WriterThread.factory(path, busy_timeout_ms),
         head_file=head_file,
     )
     try:

@@ -14,8 +14,8 @@ SHA-256 digest per event and no extra query.
 
 Where batches run depends on the session (:mod:`eventstore.session`):
 
-* a :class:`~eventstore.session.DriverThreadSession` (SQLite through aiosqlite) has a
-  thread that owns the connection. The writer runs the whole batch there (take what is
+* a :class:`~eventstore.session.DriverThreadSession` (SQLite) has a thread that owns
+  the connection. The writer runs the whole batch there (take what is
   queued, plan, insert, commit, take what was queued meanwhile, ...) and answers the
   appenders with one callback on their event loop per batch: the same single hop a
   dedicated writer thread would cost, where a task on the loop awaiting the driver took
@@ -212,6 +212,8 @@ class GroupCommitWriter:
                 self._wakeup.set()
                 await self._task
         finally:
+            if self._driver is not None:
+                await self._driver.close()
             if self._connection is not None:
                 await self._connection.close()
                 self._connection = None

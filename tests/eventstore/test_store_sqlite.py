@@ -192,31 +192,7 @@ async def test_a_log_written_before_hashing_is_upgraded_and_hashed(db_path: Path
         engine.dispose()
 
 
-async def test_without_aiosqlites_private_queue_the_public_calls_do(
-    db_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    # The fast path relies on aiosqlite's private queue of its thread's work; should a
-    # release drop it, the writer falls back to SQLAlchemy's public calls, same outcome.
-    import eventstore.sqlite
-
-    monkeypatch.setattr(eventstore.sqlite, "_driver_queue", lambda driver: None)
-    async with await open_sqlite(db_path) as store:
-        assert store._writer._driver is None  # Driven by a task on the loop.
-        await store.append("s", [ev(1), ev(2)], NO_STREAM)
-        raw_execute(db_path, "INSERT INTO events VALUES (4, 'x', 1, 't', x'00', 0, x'00')")
-        with pytest.raises(StorageError):
-            await store.append("s", [ev(3), ev(4)], 2)  # Its second row hits seq 4.
-        assert [r[0] for r in raw_rows(db_path)] == [1, 2, 4]
-        stored = await store.append("s", [ev(3)], 2)
-        assert [(e.seq, e.version) for e in stored] == [(5, 3)]
-        assert [e.data for e in await store.read_stream("s")] == [
-            b"payload-1",
-            b"payload-2",
-            b"payload-3",
-        ]
-
-
-async def test_batches_run_on_aiosqlites_thread_and_answer_on_the_loop(
+async def test_batches_run_on_the_writer_thread_and_answer_on_the_loop(
     db_path: Path, tmp_path: Path
 ) -> None:
     # The head file is written right after each commit, where the batch committed.
@@ -239,7 +215,7 @@ async def test_batches_run_on_aiosqlites_thread_and_answer_on_the_loop(
             for i in range(3):
                 await store.append("s", [ev(i)], ANY_VERSION)
                 answered.append(threading.get_ident())
-            driver_thread = store._writer._driver._driver._thread.ident
+            driver_thread = store._writer._driver._thread.ident
     finally:
         eventstore.sql.write_head_file_quietly = original  # type: ignore[assignment]
     assert threads == [driver_thread] * 3
