@@ -8,8 +8,9 @@ events in total. Both contenders get a fresh temporary file with WAL and
 ``synchronous=FULL``, the same table (columns, primary key, unique index) and the same
 asyncio appenders, and take turns in ``--rounds`` short blocks (see :func:`run`):
 
-* ``eventstore``: :func:`eventstore.open_sqlite` (SQLAlchemy async Core, aiosqlite),
-  which also hash-chains every event (one SHA-256 each).
+* ``eventstore``: :func:`eventstore.open_sqlite` (SQLAlchemy Core; its writer on a sqlite3
+  connection on a thread of its own), which also hash-chains every event (one SHA-256
+  each).
 * ``raw sqlite3``: a dedicated thread that takes everything queued, checks versions,
   inserts it with one ``executemany`` in one transaction, commits, and resolves the
   appenders' futures: the floor of what group commit costs in Python. It writes a
