@@ -35,7 +35,8 @@ from rich.table import Table
 from sqlalchemy import make_url
 
 from bench.append import Appenders, Scenario
-from eventstore import NewEvent, SQLRecorder, open_postgres
+from eventstore import NewEvent, SQLRecorder
+from migrations import open_postgres
 
 _INSERT = "INSERT INTO events VALUES ($1, $2, $3, $4, $5, $6, $7)"
 _PLACEHOLDER_HASH = bytes(range(32))

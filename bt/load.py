@@ -13,9 +13,12 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Protocol
 
+from google.protobuf.message import DecodeError
+
 from bt.cel import CelError, compile_expression
 from bt.model import BehaviorTree, Condition, Node, node_kind, own_conditions, slot_children
 from bt.paths import PathError, parse_path
+from bt.values import UnresolvableTypeError, duration_problem, unpack
 
 TREE_ID_PATTERN = re.compile(r"[a-zA-Z0-9][a-zA-Z0-9_-]*")
 MAX_NODES = 10_000
@@ -210,6 +213,20 @@ class _Loader:
             expected = wanted or "no parameters"
             raise self._error(
                 f"skill {call.skill_id!r} takes {expected}, the parameters are {given}",
+                tree_id,
+                node,
+            )
+        if given:
+            try:
+                unpack(call.parameters)
+            except (UnresolvableTypeError, DecodeError) as exc:
+                raise self._error(
+                    f"parameters: do not parse as {given}: {exc}", tree_id, node
+                ) from exc
+        timeout = call.skill_execution_options.execute_timeout
+        if problem := duration_problem(timeout):  # unset is 0 s: valid
+            raise self._error(
+                f"skill_execution_options.execute_timeout: not a valid Duration: {problem}",
                 tree_id,
                 node,
             )

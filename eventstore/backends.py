@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .postgres import is_postgres_url, open_postgres
-from .sql import SQLRecorder
+from .sql import Migrate, SQLRecorder
 from .sqlite import open_sqlite
 
 __all__ = ["describe_location", "is_database_url", "open_store"]
@@ -29,12 +29,15 @@ def describe_location(location: str | Path) -> str:
     return str(location)
 
 
-async def open_store(location: str | Path, *, head_file: str | Path | None = None) -> SQLRecorder:
+async def open_store(
+    location: str | Path, *, migrate: Migrate, head_file: str | Path | None = None
+) -> SQLRecorder:
     """Open (creating or upgrading its schema if needed) the log at ``location``.
 
     Args:
         location: A SQLite file's path, or a PostgreSQL URL (see
             :func:`eventstore.postgres.open_postgres`).
+        migrate: Upgrades the schema to the caller's head (``migrations.upgrade_to_head``).
         head_file: Keep the log's head in this file (see :func:`eventstore.open_sqlite`).
 
     Raises:
@@ -42,5 +45,5 @@ async def open_store(location: str | Path, *, head_file: str | Path | None = Non
         EventStoreError: The log cannot be opened (see the backends' ``open_*``).
     """
     if is_database_url(location):
-        return await open_postgres(str(location), head_file=head_file)
-    return await open_sqlite(location, head_file=head_file)
+        return await open_postgres(str(location), migrate=migrate, head_file=head_file)
+    return await open_sqlite(location, migrate=migrate, head_file=head_file)

@@ -50,7 +50,6 @@ from sqlalchemy.ext.asyncio import AsyncConnection, AsyncEngine, create_async_en
 from . import postgres_lease
 from ._sql import copy_error, translate_errors
 from .chain import Head
-from .migrate import upgrade_to_head
 from .postgres_lease import FencedError, Lease
 from .recorder import StorageError, StoreClosedError
 from .session import (
@@ -62,7 +61,7 @@ from .session import (
     to_head,
     to_stream_head,
 )
-from .sql import SQLRecorder
+from .sql import Migrate, SQLRecorder
 
 __all__ = ["CHANNEL", "PostgresRecorder", "is_postgres_url", "open_postgres", "postgres_url"]
 
@@ -339,19 +338,19 @@ def _us(seconds: float) -> int:
     return int(seconds * 1_000_000)
 
 
-def _upgrade_locked(connection: Connection) -> None:
-    """Upgrade to the head revision, after any other upgrader of the database."""
+def _upgrade_locked(connection: Connection, migrate: Migrate) -> None:
+    """Upgrade with ``migrate``, after any other upgrader of the database."""
     connection.execute(text("SELECT pg_advisory_xact_lock(:key)"), {"key": _MIGRATION_LOCK_KEY})
-    upgrade_to_head(connection)
+    migrate(connection)
 
 
-async def _migrate(url: URL) -> None:
+async def _migrate(url: URL, migrate: Migrate) -> None:
     engine = create_async_engine(url, poolclass=pool.NullPool)
     try:
         with translate_errors("schema migration"):
             async with engine.begin() as connection:
                 # PostgreSQL's DDL is transactional: the check and upgrade are one step.
-                await connection.run_sync(_upgrade_locked)
+                await connection.run_sync(_upgrade_locked, migrate)
     finally:
         await engine.dispose()
 
@@ -359,6 +358,7 @@ async def _migrate(url: URL) -> None:
 async def open_postgres(
     url: str | URL,
     *,
+    migrate: Migrate,
     read_pool_size: int = 4,
     max_batch_requests: int = 1000,
     max_batch_events: int = 10_000,
@@ -368,12 +368,14 @@ async def open_postgres(
 ) -> PostgresRecorder:
     """Open an event store in a PostgreSQL database (which must exist).
 
-    Upgrades the schema to the head migration, then starts the writer. Several stores
+    Upgrades the schema with ``migrate``, then starts the writer. Several stores
     (in one process or many, on one machine or many) may append to one database.
 
     Args:
         url: ``postgresql+asyncpg://USER[:PASSWORD]@HOST[:PORT]/DATABASE`` (also
             ``postgresql://``); query options are passed to asyncpg.
+        migrate: Upgrades the schema to the caller's head, on a synchronous connection in
+            the transaction it is given (``migrations.upgrade_to_head``).
         read_pool_size: Connections kept for concurrent reads.
         max_batch_requests: At most this many appends per transaction.
         max_batch_events: Close a batch once it holds this many events.
@@ -396,7 +398,7 @@ async def open_postgres(
     database = postgres_url(url)
     if head_file is not None:
         head_file = await asyncio.to_thread(Path(head_file).resolve)
-    await _migrate(database)
+    await _migrate(database, migrate)
     # The server ends a transaction its client stalls in (milliseconds).
     stalled_ms = str(int(stalled_transaction_timeout * 1000))
     write_engine = create_async_engine(

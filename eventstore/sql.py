@@ -19,7 +19,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any, ClassVar, Self
 
-from sqlalchemy import Select, func, select
+from sqlalchemy import Connection, Select, func, select
 from sqlalchemy.ext.asyncio import AsyncConnection, AsyncEngine
 
 from ._sql import translate_errors
@@ -53,7 +53,11 @@ from .session import (
 from .subscriptions import SubscriptionHub
 from .writer import GroupCommitWriter, WriterStats
 
-__all__ = ["SQLRecorder"]
+__all__ = ["Migrate", "SQLRecorder"]
+
+Migrate = Callable[[Connection], None]
+"""Upgrades the schema on a synchronous connection, inside the transaction it is given (the
+caller's migrations: ``migrations.upgrade_to_head`` for the executive)."""
 
 _COLUMNS = (
     events.c.seq,

@@ -47,7 +47,6 @@ from sqlalchemy.pool import ConnectionPoolEntry
 
 from ._sql import translate_errors
 from .chain import Head
-from .migrate import upgrade_to_head
 from .session import (
     Row,
     StreamHead,
@@ -58,7 +57,7 @@ from .session import (
     to_head,
     to_stream_head,
 )
-from .sql import SQLRecorder
+from .sql import Migrate, SQLRecorder
 
 __all__ = ["SQLiteRecorder", "open_sqlite"]
 
@@ -209,13 +208,13 @@ def _settle(future: asyncio.Future[None], error: BaseException | None) -> None:
         future.set_exception(error)
 
 
-def _migrate(path: Path, busy_timeout_ms: int) -> None:
+def _migrate(path: Path, busy_timeout_ms: int, migrate: Migrate) -> None:
     """Upgrade the database file to the head revision (synchronously, in a thread)."""
     engine = create_engine(f"sqlite:///{path}", poolclass=pool.NullPool)
     _install_pragmas(engine, busy_timeout_ms, explicit_begin=True)
     try:
         with translate_errors("schema migration"), engine.begin() as connection:
-            upgrade_to_head(connection)
+            migrate(connection)
     finally:
         engine.dispose()
 
@@ -291,6 +290,7 @@ class SQLiteRecorder(SQLRecorder):
 async def open_sqlite(
     path: str | Path,
     *,
+    migrate: Migrate,
     busy_timeout: float = 5.0,
     read_pool_size: int = 4,
     max_batch_requests: int = 1000,
@@ -300,10 +300,12 @@ async def open_sqlite(
 ) -> SQLiteRecorder:
     """Open (creating if needed) an event store in a SQLite file.
 
-    Upgrades the schema to the head migration, then starts the writer.
+    Upgrades the schema with ``migrate``, then starts the writer.
 
     Args:
         path: The database file. Its directory must exist.
+        migrate: Upgrades the schema to the caller's head, on a synchronous connection in
+            the transaction it is given (``migrations.upgrade_to_head``).
         busy_timeout: Seconds a connection waits for a lock before failing.
         read_pool_size: Connections kept for concurrent reads.
         max_batch_requests: At most this many appends per transaction.
@@ -326,7 +328,7 @@ async def open_sqlite(
     if head_file is not None:
         head_file = await asyncio.to_thread(Path(head_file).resolve)
     busy_timeout_ms = int(busy_timeout * 1000)
-    await asyncio.to_thread(_migrate, path, busy_timeout_ms)
+    await asyncio.to_thread(_migrate, path, busy_timeout_ms, migrate)
     url = f"sqlite+aiosqlite:///{path}"
     write_engine = create_async_engine(url, pool_size=1, max_overflow=0)
     _install_pragmas(write_engine.sync_engine, busy_timeout_ms, explicit_begin=False)

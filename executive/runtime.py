@@ -17,12 +17,13 @@ from typing import TYPE_CHECKING, TypeVar
 import grpc
 from grpc_health.v1 import health
 
-from eventstore import EventStoreError, StorageError, describe_location, open_store, verify
+from eventstore import EventStoreError, StorageError, describe_location, verify
 from executive.application import Executive, ExecutiveConfig
 from executive.ownership import LeaseKeeper, default_owner, take_log_lease
 from executive.recovery import RecoveryPolicy
 from executive.service.errors import wait_for_unfinished
 from executive.service.server import build_server
+from migrations import open_store
 from skills import SkillRegistry, builtin_skills
 
 if TYPE_CHECKING:
@@ -49,6 +50,7 @@ class ServeConfig:
     # On a shared PostgreSQL log: serve only while holding the log's lease (this long, in
     # seconds, renewed), waiting as a standby until then; see executive.ownership.
     lease_ttl: float | None = None
+    scenes_dir: Path | None = None  # where scenes are read and saved (default: sim/scenes)
 
 
 def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
@@ -71,15 +73,16 @@ def _world_host(config: ServeConfig) -> WorldHost | None:
         return None
     from executive.world import WorldHost  # pydrake loads only for an executive with a cell
 
+    where = {"scenes_dir": config.scenes_dir} if config.scenes_dir is not None else {}
     if config.meshcat:
         from sim.view import start_meshcat
 
         # A live view is stepped on the event loop's thread (Meshcat's), paced at real time.
         meshcat = start_meshcat()
         print(f"meshcat: {meshcat.web_url()}", flush=True)
-        return WorldHost(config.scene, meshcat=meshcat, realtime_rate=1.0)
+        return WorldHost(config.scene, meshcat=meshcat, realtime_rate=1.0, **where)
     # Stepping in a worker thread keeps the gRPC server answering while the arm moves.
-    return WorldHost(config.scene, run_in_thread=True)
+    return WorldHost(config.scene, run_in_thread=True, **where)
 
 
 @dataclass

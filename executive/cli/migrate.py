@@ -7,11 +7,15 @@ its seq, time and hash, so the copy verifies as the original did (see `eventstor
 from __future__ import annotations
 
 import argparse
-import asyncio
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from eventstore import CopyReport, copy_log, describe_location, open_store
+from rich.markup import escape
+
 from executive.cli._common import DB_HELP, console, errors, existing_log, log_location
+
+if TYPE_CHECKING:
+    from eventstore import CopyReport
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -24,11 +28,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 async def _copy(source: Path | str, target: Path | str) -> CopyReport:
+    from eventstore import copy_log
+    from migrations import open_store
+
     async with await open_store(source) as original, await open_store(target) as copy:
         return await copy_log(original, copy)
 
 
 def cmd_migrate(args: argparse.Namespace) -> int:
+    import asyncio
+
+    from eventstore import describe_location
+
     source, target = existing_log(args.source), log_location(args.target)
     if (
         isinstance(source, Path)
@@ -44,10 +55,10 @@ def cmd_migrate(args: argparse.Namespace) -> int:
     head = report.copy.head
     if not report.ok:
         bad = report.copy if not report.copy.ok else report.source
-        errors.print(f"[red]BAD[/]: the copy does not verify: {bad.detail or bad}")
+        errors.print(f"[red]BAD[/]: the copy does not verify: {escape(str(bad.detail or bad))}")
         return 1
     console.print(
-        f"[green]copied[/] {report.events} events from {describe_location(source)} to "
-        f"{describe_location(target)}; both verify to head {head.seq}:{head.hash.hex()}"
+        f"[green]copied[/] {report.events} events from {escape(describe_location(source))} to "
+        f"{escape(describe_location(target))}; both verify to head {head.seq}:{head.hash.hex()}"
     )
     return 0

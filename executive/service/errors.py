@@ -1,6 +1,7 @@
 """Domain errors → gRPC status, in one place.
 
     ExecutiveError (executive.errors)   → its `grpc_code`, message, ExtendedStatus in details
+    an event-log error                  → UNAVAILABLE, ABORTED or DATA_LOSS (`log_error`)
     anything else                       → INTERNAL (a bug), logged with its traceback
 
 Every servicer method is wrapped by `translate_errors`, so codes are the same across RPCs.
@@ -20,17 +21,33 @@ from google.protobuf import any_pb2
 from google.rpc import code_pb2, status_pb2
 from grpc_status import rpc_status
 
-from executive.errors import CODE_INTERNAL, COMPONENT, ExecutiveError, ExtendedStatus
+from executive.errors import CODE_INTERNAL, COMPONENT, ExecutiveError, ExtendedStatus, log_error
 
 log = logging.getLogger("executive.service")
 
 T = TypeVar("T")
 
 
+# A message quotes what the client sent (a name, a key); the status travels in trailers, which
+# clients refuse beyond 8 KiB (RESOURCE_EXHAUSTED), so a long echo is cut.
+MAX_MESSAGE_CHARS = 1000
+
+
+def shortened(text: str) -> str:
+    if len(text) <= MAX_MESSAGE_CHARS:
+        return text
+    return f"{text[:MAX_MESSAGE_CHARS]}... ({len(text)} characters)"
+
+
 def to_status(exc: ExecutiveError) -> status_pb2.Status:
+    extended = ExtendedStatus()
+    extended.CopyFrom(exc.extended_status())
+    extended.title = shortened(extended.title)
+    if extended.HasField("user_report"):
+        extended.user_report.message = shortened(extended.user_report.message)
     detail = any_pb2.Any()
-    detail.Pack(exc.extended_status())
-    return status_pb2.Status(code=exc.grpc_code, message=exc.message, details=[detail])
+    detail.Pack(extended)
+    return status_pb2.Status(code=exc.grpc_code, message=shortened(exc.message), details=[detail])
 
 
 def internal_status(exc: BaseException) -> status_pb2.Status:
@@ -74,6 +91,10 @@ def translate_errors(
         except (grpc.aio.AbortError, grpc.RpcError):
             raise
         except Exception as exc:
+            store_error = log_error(exc)
+            if store_error is not None:
+                log.warning("%s: %s", name, store_error.message)
+                await context.abort_with_status(rpc_status.to_status(to_status(store_error)))
             log.exception("unexpected error in %s", name)
             await context.abort_with_status(rpc_status.to_status(internal_status(exc)))
         raise AssertionError("unreachable")

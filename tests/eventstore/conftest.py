@@ -25,9 +25,10 @@ from typing import Any
 import pytest
 from sqlalchemy.ext.asyncio import create_async_engine
 
-from eventstore import SQLiteRecorder, SQLRecorder, open_postgres, open_sqlite
+from eventstore import SQLiteRecorder, SQLRecorder
 from eventstore.session import CoreWriteSession
 from eventstore.sqlite import _install_pragmas, _migrate
+from migrations import open_postgres, open_sqlite, upgrade_to_head
 from tests import pg
 
 BACKENDS = ("aiosqlite", "core", "postgres")
@@ -47,7 +48,7 @@ def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
 async def open_sqlite_core(path: Path, **options: Any) -> SQLiteRecorder:
     """:func:`open_sqlite`, with the writer on plain SQLAlchemy Core (``options`` as the
     store's own)."""
-    await asyncio.to_thread(_migrate, path, 5000)
+    await asyncio.to_thread(_migrate, path, 5000, upgrade_to_head)
     url = f"sqlite+aiosqlite:///{path}"
     write_engine = create_async_engine(url, pool_size=1, max_overflow=0)
     read_engine = create_async_engine(

@@ -14,7 +14,8 @@ import asyncio
 import sys
 import time
 
-from eventstore import ANY_VERSION, FencedError, NewEvent, StorageError, open_postgres
+from eventstore import ANY_VERSION, FencedError, NewEvent, StorageError
+from migrations import open_postgres
 
 
 async def hold(url: str, ttl: float) -> int:

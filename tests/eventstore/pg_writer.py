@@ -14,7 +14,8 @@ import json
 import random
 import sys
 
-from eventstore import ANY_VERSION, NewEvent, open_postgres
+from eventstore import ANY_VERSION, NewEvent
+from migrations import open_postgres
 
 SHARED = "shared"
 

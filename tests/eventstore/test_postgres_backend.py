@@ -11,10 +11,10 @@ from alembic.autogenerate import compare_metadata
 from alembic.runtime.migration import MigrationContext
 from sqlalchemy.ext.asyncio import create_async_engine
 
-from eventstore import open_postgres
-from eventstore.migrate import head_revision
 from eventstore.postgres import is_postgres_url, postgres_url
 from eventstore.schema import metadata
+from migrations import open_postgres
+from migrations.runner import head_revision
 from tests import pg
 
 

@@ -13,14 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from eventstore import (
-    ANY_VERSION,
-    FencedError,
-    LeaseHeldError,
-    NewEvent,
-    open_postgres,
-    verify,
-)
+from eventstore import ANY_VERSION, FencedError, LeaseHeldError, NewEvent, verify
+from migrations import open_postgres
 from tests import pg
 
 HOLDER = Path(__file__).with_name("pg_lease_holder.py")

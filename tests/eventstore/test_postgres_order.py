@@ -27,10 +27,10 @@ from eventstore import (
     NewEvent,
     SQLRecorder,
     StoredEvent,
-    open_postgres,
     verify,
 )
 from eventstore.chain import GENESIS, link
+from migrations import open_postgres
 from tests import pg
 
 WRITER = Path(__file__).with_name("pg_writer.py")

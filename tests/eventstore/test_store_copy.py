@@ -10,15 +10,8 @@ from pathlib import Path
 import pytest
 from conftest import Log
 
-from eventstore import (
-    ANY_VERSION,
-    NewEvent,
-    SQLRecorder,
-    StoredEvent,
-    copy_log,
-    open_postgres,
-    open_sqlite,
-)
+from eventstore import ANY_VERSION, NewEvent, SQLRecorder, StoredEvent, copy_log
+from migrations import open_postgres, open_sqlite
 from tests import pg
 
 

@@ -8,11 +8,12 @@ import pytest
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import run_metadata_pb2
 
-from eventstore import is_database_url, open_store
+from eventstore import is_database_url
 from executive import codec
 from executive.aggregate import stream_name
 from executive.client import metadata_of, state_of
 from executive.history import read_operation_events
+from migrations import open_store
 from tests import pg
 from tests.conftest import Cell, tree, wait
 
