@@ -2,8 +2,10 @@
 
 The package knows nothing of operations or protobuf: an event is a type name and bytes.
 :mod:`eventstore.recorder` defines the interface, :func:`open_sqlite` opens the SQLite
-backend, upgrading the schema with the migrations its caller hands in (the package imports
-nothing of the project; ``migrations.open_sqlite`` passes the project's)::
+backend, :func:`open_postgres` the PostgreSQL one, and :func:`open_store` either from a
+path or a URL, each upgrading the schema with the migrations its caller hands in (the
+package imports nothing of the project; ``migrations.open_sqlite``, ``open_postgres`` and
+``open_store`` pass the project's)::
 
     async with await open_sqlite("executive.db", migrate=upgrade_to_head) as store:
         await store.append("op-1", [NewEvent("op.Created", b"...")], NO_STREAM)
@@ -12,8 +14,8 @@ Every event is hash-chained to the previous one of the log and of its stream
 (:mod:`eventstore.chain`); :func:`verify` checks the chains, against a remembered
 :class:`Head` (``open_sqlite(..., head_file=...)``) to catch a cut-off tail too.
 
-The SQL backend (SQLAlchemy, aiosqlite) is imported when first named, so that a program that
-only handles events (a command-line client reading them over gRPC) does not load it.
+The SQL backends (SQLAlchemy, aiosqlite, asyncpg) are imported when first named, so that a
+program that only handles events (a command-line client reading them over gRPC) loads none.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from typing import TYPE_CHECKING
 
 from .audit import Problem, VerifyReport, read_head_file, verify
 from .chain import GENESIS, Head
+from .postgres_lease import FencedError, Lease, LeaseHeldError
 from .recorder import (
     ANY_VERSION,
     NO_STREAM,
@@ -39,12 +42,23 @@ from .recorder import (
 )
 
 if TYPE_CHECKING:
-    from .sql import SQLRecorder
+    from .backends import describe_location, is_database_url, open_store
+    from .copy import CopyReport, copy_log
+    from .postgres import PostgresRecorder, open_postgres
+    from .sql import Migrate, SQLRecorder
     from .sqlite import SQLiteRecorder, open_sqlite
     from .writer import WriterStats
 
 # Name -> the module that defines it, imported on first use (PEP 562).
 _BACKEND = {
+    "describe_location": ".backends",
+    "is_database_url": ".backends",
+    "open_store": ".backends",
+    "CopyReport": ".copy",
+    "copy_log": ".copy",
+    "PostgresRecorder": ".postgres",
+    "open_postgres": ".postgres",
+    "Migrate": ".sql",
     "SQLRecorder": ".sql",
     "SQLiteRecorder": ".sqlite",
     "open_sqlite": ".sqlite",
@@ -56,10 +70,16 @@ __all__ = [
     "GENESIS",
     "NO_STREAM",
     "ConcurrencyError",
+    "CopyReport",
     "EventStoreError",
+    "FencedError",
     "Head",
     "HeadMismatchError",
+    "Lease",
+    "LeaseHeldError",
+    "Migrate",
     "NewEvent",
+    "PostgresRecorder",
     "Problem",
     "Recorder",
     "SQLRecorder",
@@ -71,7 +91,12 @@ __all__ = [
     "StoredEvent",
     "VerifyReport",
     "WriterStats",
+    "copy_log",
+    "describe_location",
+    "is_database_url",
+    "open_postgres",
     "open_sqlite",
+    "open_store",
     "read_head_file",
     "verify",
 ]

@@ -31,11 +31,13 @@ __all__ = [
     "CoreWriteSession",
     "DriverThreadSession",
     "Row",
+    "SharedWriteSession",
     "StreamHead",
     "WriteSession",
     "WriteSessionFactory",
     "compile_insert",
     "head_query",
+    "insert_parameters",
     "stream_head_query",
     "to_head",
     "to_stream_head",
@@ -105,6 +107,35 @@ class DriverThreadSession(Protocol):
         """
         ...
 
+    async def close(self) -> None:
+        """End the thread and close its connection, after the jobs submitted before."""
+        ...
+
+
+@runtime_checkable
+class SharedWriteSession(WriteSession, Protocol):
+    """A :class:`WriteSession` on a log that other writers may append to as well (other
+    executives, other processes on one PostgreSQL database).
+
+    The writer's caches are then only hints: every batch first takes the log's append
+    lock in its own transaction (:meth:`lock`) and learns the head as it is under that
+    lock; if another writer moved it, the writer drops its caches. ``load`` and
+    ``commit`` then run in that same transaction, so the seqs and the previous hash the
+    batch is planned from cannot change before it commits.
+    """
+
+    async def lock(self) -> Head:
+        """Begin the batch's transaction, take the log's append lock, return the head.
+
+        Raises:
+            sqlalchemy.exc.SQLAlchemyError: The database failed (nothing is held).
+        """
+        ...
+
+    async def rollback(self) -> None:
+        """End the transaction :meth:`lock` began without writing (a batch of rejects)."""
+        ...
+
 
 WriteSessionFactory = Callable[[AsyncConnection], Awaitable[WriteSession | DriverThreadSession]]
 """Makes the session of the writer's connection (a :class:`DriverThreadSession` where the
@@ -126,6 +157,16 @@ def compile_insert(dialect: Dialect) -> tuple[str, bool]:
     if dialect.positional and order != list(ROW_KEYS):
         raise RuntimeError(f"unexpected parameter order {order!r} for {dialect.name}")
     return str(compiled), bool(dialect.positional)
+
+
+def insert_parameters(rows: Sequence[Row], positional: bool) -> list[Any]:
+    """``rows`` as the many parameter sets of the INSERT of :func:`compile_insert`.
+
+    A list, which SQLAlchemy takes as many parameter sets (a tuple would be one).
+    """
+    if positional:
+        return list(rows)
+    return [dict(zip(ROW_KEYS, row, strict=True)) for row in rows]
 
 
 def head_query() -> Select[Any]:
@@ -184,12 +225,7 @@ class CoreWriteSession:
 
     async def commit(self, rows: Sequence[Row], after_commit: AfterCommit | None) -> None:
         connection = self._connection
-        # A list, which SQLAlchemy takes as many parameter sets (a tuple would be one).
-        parameters: list[Any] = (
-            list(rows)
-            if self._positional
-            else [dict(zip(ROW_KEYS, row, strict=True)) for row in rows]
-        )
+        parameters = insert_parameters(rows, self._positional)
         async with connection.begin():
             await connection.exec_driver_sql(self._insert_sql, parameters)
         if after_commit is not None:

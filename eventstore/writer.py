@@ -14,8 +14,8 @@ SHA-256 digest per event and no extra query.
 
 Where batches run depends on the session (:mod:`eventstore.session`):
 
-* a :class:`~eventstore.session.DriverThreadSession` (SQLite through aiosqlite) has a
-  thread that owns the connection. The writer runs the whole batch there (take what is
+* a :class:`~eventstore.session.DriverThreadSession` (SQLite) has a thread that owns
+  the connection. The writer runs the whole batch there (take what is
   queued, plan, insert, commit, take what was queued meanwhile, ...) and answers the
   appenders with one callback on their event loop per batch: the same single hop a
   dedicated writer thread would cost, where a task on the loop awaiting the driver took
@@ -23,10 +23,13 @@ Where batches run depends on the session (:mod:`eventstore.session`):
 * any other :class:`~eventstore.session.WriteSession` is driven by a task on the loop
   that awaits the session's ``commit``.
 
-The writer assigns ``seq`` itself from the last committed seq, so it must be the only
-writer of its database: one store per database file (or PostgreSQL database) at a time.
-A second writer would not corrupt anything (the primary key and the unique
-``(stream, version)`` constraint reject its rows) but its appends would fail.
+The writer assigns ``seq`` itself from the last committed seq. With a plain
+:class:`~eventstore.session.WriteSession` it trusts its caches, so it must be the only
+writer of its database (one store per SQLite file): a second writer would not corrupt
+anything (the primary key and the unique ``(stream, version)`` constraint reject its
+rows) but its appends would fail. A :class:`~eventstore.session.SharedWriteSession`
+(PostgreSQL) takes the log's lock at the start of every batch's transaction and tells the
+writer the head found under it, so several stores may append to one database.
 """
 
 from __future__ import annotations
@@ -57,6 +60,7 @@ from .recorder import (
 from .session import (
     CoreWriteSession,
     DriverThreadSession,
+    SharedWriteSession,
     StreamHead,
     WriteSession,
     WriteSessionFactory,
@@ -87,9 +91,11 @@ class WriterStats:
 
 @dataclass(slots=True)
 class _Call:
-    # Runs on the write connection between batches (diagnostics such as PRAGMA queries).
+    # Runs on the write connection between batches (diagnostics such as PRAGMA queries,
+    # or a copy of a whole log into this one).
     function: Callable[[AsyncConnection], Awaitable[Any]]
     future: asyncio.Future[Any]
+    writes: bool = False  # It writes events: drop the caches once it has run.
 
 
 class GroupCommitWriter:
@@ -174,14 +180,21 @@ class GroupCommitWriter:
         self._enqueue(Append(stream, batch, expected_version, future))
         return future
 
-    async def call(self, function: Callable[[AsyncConnection], Awaitable[T]]) -> T:
+    async def call(
+        self, function: Callable[[AsyncConnection], Awaitable[T]], *, writes: bool = False
+    ) -> T:
         """Run ``function`` on the write connection between two batches.
+
+        Args:
+            function: What to run; no batch runs meanwhile.
+            writes: ``function`` writes events (in a transaction of its own): the writer
+                forgets what it knew of the log once it has run, whatever the outcome.
 
         Raises:
             StoreClosedError: The writer is stopping or stopped.
         """
         future: asyncio.Future[T] = asyncio.get_running_loop().create_future()
-        self._enqueue(_Call(function, future))
+        self._enqueue(_Call(function, future, writes))
         return await future
 
     async def stop(self) -> None:
@@ -199,6 +212,8 @@ class GroupCommitWriter:
                 self._wakeup.set()
                 await self._task
         finally:
+            if self._driver is not None:
+                await self._driver.close()
             if self._connection is not None:
                 await self._connection.close()
                 self._connection = None
@@ -409,9 +424,13 @@ class GroupCommitWriter:
         try:
             result = await call.function(self._connection)
         except Exception as exc:
+            if call.writes:
+                self._forget_caches()
             if not call.future.done():
                 call.future.set_exception(exc)
         else:
+            if call.writes:
+                self._forget_caches()
             if not call.future.done():
                 call.future.set_result(result)
 
@@ -425,6 +444,9 @@ class GroupCommitWriter:
                 made = await self._make_session(self._connection)
                 assert not isinstance(made, DriverThreadSession)
                 session = self._session = made
+            shared = session if isinstance(session, SharedWriteSession) else None
+            if shared is not None and await shared.lock() != self._head:
+                self._forget_caches()  # Another writer appended since our last batch.
             if (to_load := self._to_load(batch)) is not None:
                 self._take_loaded(*await session.load(to_load))
             assert self._head is not None
@@ -433,6 +455,8 @@ class GroupCommitWriter:
                 on_commit = self._on_commit
                 after = None if on_commit is None else partial(on_commit, plan.head)
                 await session.commit(plan.rows, after)
+            elif shared is not None:
+                await shared.rollback()
         except Exception as exc:
             await self._after_failure()
             self._fail(batch, append_error(exc))

@@ -19,6 +19,7 @@ __all__ = [
     "lifecycle",
     "log_context",
     "operation",
+    "ownership",
     "recording",
     "recovery",
     "rerun",

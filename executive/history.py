@@ -10,7 +10,7 @@ from google.protobuf.message import Message
 from eventstore import Recorder
 from executive import codec
 from executive.streams import stream_name
-from migrations import open_sqlite
+from migrations import open_store
 
 
 async def operation_events(store: Recorder, name: str) -> list[Message]:
@@ -19,10 +19,10 @@ async def operation_events(store: Recorder, name: str) -> list[Message]:
 
 
 def read_operation_events(db: str | Path, name: str) -> list[Message]:
-    """`operation_events` from the log file `db` (opened and closed here)."""
+    """`operation_events` from the log at `db`, a file or a URL (opened and closed here)."""
 
     async def read() -> list[Message]:
-        async with await open_sqlite(db) as store:
+        async with await open_store(db) as store:
             return await operation_events(store, name)
 
     return asyncio.run(read())

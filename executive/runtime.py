@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import dataclasses
 import logging
 import signal
 import threading
@@ -16,12 +17,13 @@ from typing import TYPE_CHECKING, TypeVar
 import grpc
 from grpc_health.v1 import health
 
-from eventstore import EventStoreError, StorageError, verify
+from eventstore import EventStoreError, StorageError, describe_location, verify
 from executive.application import Executive, ExecutiveConfig
+from executive.ownership import LeaseKeeper, default_owner, take_log_lease
 from executive.recovery import RecoveryPolicy
 from executive.service.errors import wait_for_unfinished
 from executive.service.server import build_server
-from migrations import open_sqlite
+from migrations import open_store
 from skills import SkillRegistry, builtin_skills
 
 if TYPE_CHECKING:
@@ -33,7 +35,7 @@ T = TypeVar("T")
 
 @dataclass(frozen=True)
 class ServeConfig:
-    db: Path = Path("executive.db")
+    db: Path | str = Path("executive.db")  # a SQLite file, or a postgresql+asyncpg:// URL
     listen: str = "127.0.0.1:50051"
     max_operations: int = 1
     test_skills: bool = False  # also register the misbehaving skills of skills.testing
@@ -45,6 +47,9 @@ class ServeConfig:
     # Keep the log's head (seq, hash) in this file after every commit; on start the log must
     # still contain it, which detects a truncated tail. Best kept out of reach of the db's editors.
     head_file: Path | None = None
+    # On a shared PostgreSQL log: serve only while holding the log's lease (this long, in
+    # seconds, renewed), waiting as a standby until then; see executive.ownership.
+    lease_ttl: float | None = None
     scenes_dir: Path | None = None  # where scenes are read and saved (default: sim/scenes)
 
 
@@ -87,6 +92,8 @@ class RunningExecutive:
     port: int
     address: str
     health: health.aio.HealthServicer
+    lease: LeaseKeeper | None = None
+    lost_lease: asyncio.Event = dataclasses.field(default_factory=asyncio.Event)
 
     async def begin_stop(self) -> None:
         """Report NOT_SERVING and end every followed event stream, new ones at once.
@@ -106,6 +113,8 @@ class RunningExecutive:
             async with asyncio.timeout(max(grace, 1.0)):
                 await wait_for_unfinished()
         await self.app.close()
+        if self.lease is not None:
+            await self.lease.release()
         await self.app.store.close()
 
 
@@ -117,20 +126,31 @@ async def start_executive(
     A log that cannot be opened, is newer than this executive or is corrupt is refused with an
     `EventStoreError` naming the file: better not to serve than to serve a wrong state.
     """
+    where = describe_location(config.db)
     try:
-        store = await open_sqlite(config.db, head_file=config.head_file)
+        store = await open_store(config.db, head_file=config.head_file)
     except EventStoreError as exc:
-        raise StorageError(f"cannot open the event log {config.db}: {exc}") from exc
+        raise StorageError(f"cannot open the event log {where}: {exc}") from exc
+    lost_lease = asyncio.Event()
+    keeper = None
+    if config.lease_ttl is not None:
+        try:  # as a standby until the lease is ours; the log is read only after that
+            keeper = await take_log_lease(
+                store, config.lease_ttl, default_owner(), lambda _: lost_lease.set()
+            )
+        except BaseException:
+            await store.close()
+            raise
     if config.verify_on_start:
         try:
             report = await verify(store, page_size=5000)  # fewer round trips at start-up
         except EventStoreError as exc:
             await store.close()
-            raise StorageError(f"cannot read the event log {config.db}: {exc}") from exc
+            raise StorageError(f"cannot read the event log {where}: {exc}") from exc
         if not report.ok:
             await store.close()
             raise StorageError(
-                f"the event log {config.db} fails verification at seq {report.first_bad_seq} "
+                f"the event log {where} fails verification at seq {report.first_bad_seq} "
                 f"({report.problem}): {report.detail}; refusing to serve from it"
             )
     try:
@@ -147,7 +167,7 @@ async def start_executive(
             await app.start()
         except Exception as exc:  # an undecodable or inconsistent log: refuse, do not guess
             raise StorageError(
-                f"cannot rebuild from the event log {config.db}: {type(exc).__name__}: {exc}"
+                f"cannot rebuild from the event log {where}: {type(exc).__name__}: {exc}"
             ) from exc
         server, port, health_servicer = await build_server(app, config.listen)
         await server.start()
@@ -155,21 +175,29 @@ async def start_executive(
         await store.close()
         raise
     host = config.listen.rsplit(":", 1)[0]
-    return RunningExecutive(app, server, port, f"{host}:{port}", health_servicer)
+    return RunningExecutive(
+        app, server, port, f"{host}:{port}", health_servicer, keeper, lost_lease
+    )
 
 
-async def serve(config: ServeConfig) -> None:
-    """Serve until SIGINT or SIGTERM, then stop gracefully."""
+async def serve(config: ServeConfig) -> int:
+    """Serve until SIGINT or SIGTERM (then stop gracefully: 0) or until another executive
+    took the log's lease over (then stop: 4, its appends are refused anyway)."""
     running = await start_executive(config)
-    log.info("executive serving on %s (log %s)", running.address, config.db)
-    print(f"executive serving on {running.address} (log {config.db})", flush=True)
+    where = describe_location(config.db)
+    log.info("executive serving on %s (log %s)", running.address, where)
+    print(f"executive serving on {running.address} (log {where})", flush=True)
     stop = asyncio.Event()
     loop = asyncio.get_running_loop()
     for sig in (signal.SIGINT, signal.SIGTERM):
         with contextlib.suppress(NotImplementedError):
             loop.add_signal_handler(sig, stop.set)
-    await stop.wait()
+    waits = [asyncio.ensure_future(stop.wait()), asyncio.ensure_future(running.lost_lease.wait())]
+    await asyncio.wait(waits, return_when=asyncio.FIRST_COMPLETED)
+    for waiting in waits:
+        waiting.cancel()
     await running.stop()
+    return 4 if running.lost_lease.is_set() else 0
 
 
 class EmbeddedExecutive:

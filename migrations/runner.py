@@ -26,7 +26,7 @@ __all__ += ["upgrade_to_head"]
 
 MIGRATIONS_DIR = Path(__file__).resolve().parent
 
-HEAD = "0002"
+HEAD = "0003"
 """The newest revision in ``versions/`` (a test checks it is Alembic's head)."""
 
 

@@ -164,7 +164,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("service: gRPC servicers and the server", ("executive.service",)),
     (
         "application: commands across operations, the executive's lifetime",
-        ("executive.application",),
+        ("executive.application", "executive.ownership"),
     ),
     (
         "operation: one operation's command loop, effects and views; reads of the log",

@@ -19,6 +19,7 @@ from executive.cli import (
     export,
     fork,
     log,
+    migrate,
     ops,
     recording,
     replay,
@@ -47,6 +48,7 @@ COMMANDS: list[ModuleType] = [
     fork,
     export,
     verify,
+    migrate,
 ]
 
 

@@ -16,7 +16,15 @@ from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 from rich.markup import escape
 
-from executive.cli._common import DEFAULT_LISTEN, console, errors, is_whole_name, pick_name
+from executive.cli._common import (
+    DB_HELP,
+    DEFAULT_LISTEN,
+    console,
+    errors,
+    existing_log,
+    is_whole_name,
+    pick_name,
+)
 
 if TYPE_CHECKING:
     from executive_pb.executive.v1 import audit_pb2 as pb
@@ -48,7 +56,8 @@ def add_source(p: argparse.ArgumentParser, *, db_default: str | None = None) -> 
     p.add_argument(
         "--db",
         default=db_default,
-        help="read this log file directly" + (" (default %(default)s)" if db_default else ""),
+        help=f"read this log directly ({DB_HELP})"
+        + (" (default %(default)s)" if db_default else ""),
     )
     p.add_argument("--server", help=f"HOST:PORT of a running executive (default {DEFAULT_LISTEN})")
 
@@ -58,7 +67,7 @@ def open_log(args: argparse.Namespace) -> Iterator[Log]:
     log: Log = (
         ServerLog(args.server or DEFAULT_LISTEN)
         if args.server or not args.db
-        else FileLog(Path(args.db))
+        else FileLog(existing_log(args.db))
     )
     try:
         yield log
@@ -129,17 +138,16 @@ class ServerLog:
 
 
 class FileLog:
-    """The log file itself, on a private event loop (the CLI is synchronous)."""
+    """The log itself (a file or a database), on a private event loop (the CLI is
+    synchronous)."""
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, location: Path | str) -> None:
         import asyncio
 
-        from migrations import open_sqlite
+        from migrations import open_store
 
-        if not path.exists():  # open_sqlite would create an empty one
-            raise SystemExit(f"no event log at {path}")
         self._loop = asyncio.new_event_loop()
-        self._store = self._loop.run_until_complete(open_sqlite(path))
+        self._store = self._loop.run_until_complete(open_store(location))
 
     def _run(self, work: Coroutine[Any, Any, T]) -> T:
         from google.rpc import code_pb2
@@ -243,11 +251,10 @@ def read_with_progress(feed: Iterator[StoredEvent], what: str) -> list[StoredEve
     return out
 
 
-def run_in_file(db: Path, given: str) -> str:
-    """`run_named` in the log file `db` (for the commands that read only a file)."""
+def run_in_file(db: Path | str, given: str) -> str:
+    """`run_named` in the log at `db`, an existing file or a URL (for the commands that read
+    only a log, not a server)."""
     if is_whole_name(given):
-        if not db.exists():
-            raise SystemExit(f"no event log at {db}")
         return given
     log = FileLog(db)
     try:

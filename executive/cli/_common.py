@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterable
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from rich.console import Console
@@ -26,14 +27,17 @@ if TYPE_CHECKING:
     from executive.client import ExecutiveClient
 
 __all__ = [
+    "DB_HELP",
     "DEFAULT_DB",
     "DEFAULT_LISTEN",
     "console",
     "describe_stop",
     "errors",
     "escape",
+    "existing_log",
     "find_node",
     "is_whole_name",
+    "log_location",
     "name_column",
     "node_label",
     "only_operation",
@@ -44,6 +48,7 @@ __all__ = [
 
 DEFAULT_DB = "executive.db"
 DEFAULT_LISTEN = "127.0.0.1:50051"
+DB_HELP = "the event log: a SQLite file, or a postgresql+asyncpg://USER@HOST:PORT/DB URL"
 
 console = Console()
 errors = Console(stderr=True)
@@ -89,6 +94,22 @@ def operation_named(client: ExecutiveClient, given: str | None) -> str:
     if is_whole_name(given):
         return given
     return pick_name(given, (op.name for op in client.list()))
+
+
+def log_location(db: str) -> Path | str:
+    """What `--db` names: a PostgreSQL URL as it is, else a SQLite file's path."""
+    from eventstore import is_database_url
+
+    return db if is_database_url(db) else Path(db)
+
+
+def existing_log(db: str) -> Path | str:
+    """`log_location(db)`, exiting with a message if it is a file that does not exist (opening
+    would create an empty log)."""
+    location = log_location(db)
+    if isinstance(location, Path) and not location.exists():
+        raise SystemExit(f"no event log at {db}")
+    return location
 
 
 def only_operation(client: ExecutiveClient) -> str:

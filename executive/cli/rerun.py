@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from rich.markup import escape
 
-from executive.cli._common import DEFAULT_DB, console
+from executive.cli._common import DEFAULT_DB, console, existing_log
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -24,12 +23,13 @@ def cmd_rerun(args: argparse.Namespace) -> int:
     from executive.rerun import rerun
     from executive.runtime import EmbeddedExecutive, ServeConfig
 
-    name = run_in_file(Path(args.db), args.operation)
-    events = read_operation_events(args.db, name)
+    db = existing_log(args.db)
+    name = run_in_file(db, args.operation)
+    events = read_operation_events(db, name)
     if not events:
         raise SystemExit(f"no run {name!r} in {args.db}")
     # Room for the re-run beside whatever exists in the log.
-    config = ServeConfig(db=Path(args.db), listen="127.0.0.1:0", max_operations=1_000_000)
+    config = ServeConfig(db=db, listen="127.0.0.1:0", max_operations=1_000_000)
     with EmbeddedExecutive(config) as embedded, console.status("re-running"):
         report = rerun(embedded, name, events, timeout=args.timeout)
     console.print(

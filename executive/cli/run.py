@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from rich.markup import escape
 
-from executive.cli._common import DEFAULT_DB, console, describe_stop
+from executive.cli._common import DEFAULT_DB, console, describe_stop, log_location
 
 if TYPE_CHECKING:
     from executive_pb.executive.v1 import sim_pb2_grpc
@@ -221,7 +221,6 @@ def _wait(
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from pathlib import Path
 
     from executive.client import read_tree
     from executive.runtime import EmbeddedExecutive, ServeConfig
@@ -232,7 +231,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             raise SystemExit("--recording needs the log: run embedded (without --server)")
         code, _ = _run_on(args.server, tree, args)
         return code
-    config = ServeConfig(db=Path(args.db), listen="127.0.0.1:0")
+    config = ServeConfig(db=log_location(args.db), listen="127.0.0.1:0")
     with EmbeddedExecutive(config) as embedded:
         if not args.quiet:
             console.print(f"embedded executive on {embedded.address}, log {escape(args.db)}")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from executive.cli._common import DEFAULT_DB, DEFAULT_LISTEN
+from executive.cli._common import DB_HELP, DEFAULT_DB, DEFAULT_LISTEN
 
 # RecoveryPolicy's values, here so that building the parser imports no executive (a test checks
 # they are the same).
@@ -14,7 +14,7 @@ RECOVERY_POLICIES = ("suspend", "resume", "fail")
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("serve", help="serve the gRPC API")
-    p.add_argument("--db", default=DEFAULT_DB, help="SQLite event log (default %(default)s)")
+    p.add_argument("--db", default=DEFAULT_DB, help=DB_HELP + " (default %(default)s)")
     p.add_argument("--listen", default=DEFAULT_LISTEN, help="HOST:PORT (default %(default)s)")
     p.add_argument(
         "--max-operations",
@@ -50,17 +50,26 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="write the log's head (seq and hash) here after every commit; on start the log "
         "must still contain it (a cut-off tail is refused)",
     )
+    p.add_argument(
+        "--lease-ttl",
+        type=float,
+        metavar="SECONDS",
+        help="on a PostgreSQL log shared by several executives: serve only while holding "
+        "the log's lease (renewed every third of SECONDS), as a standby until then; an "
+        "executive that loses it stops (exit 4)",
+    )
     p.set_defaults(handler=cmd_serve)
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
     import asyncio
 
+    from executive.cli._common import log_location
     from executive.recovery import RecoveryPolicy
     from executive.runtime import ServeConfig, serve
 
     config = ServeConfig(
-        db=Path(args.db),
+        db=log_location(args.db),
         listen=args.listen,
         max_operations=args.max_operations,
         test_skills=args.test_skills,
@@ -70,6 +79,8 @@ def cmd_serve(args: argparse.Namespace) -> int:
         meshcat=args.meshcat,
         verify_on_start=not args.no_verify,
         head_file=args.head_file,
+        lease_ttl=args.lease_ttl,
     )
-    asyncio.run(serve(config))
-    return 0
+    if args.lease_ttl is not None and not isinstance(config.db, str):
+        raise SystemExit("--lease-ttl needs a PostgreSQL log (--db postgresql+asyncpg://...)")
+    return asyncio.run(serve(config))

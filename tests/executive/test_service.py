@@ -19,9 +19,11 @@ from executive import codec
 from executive.aggregate import fold, stream_name
 from executive.client import metadata_of, state_of
 from executive.views import run_metadata, served_metadata
-from migrations import open_sqlite
+from migrations import open_store
 from tests.conftest import NOOP, Cell, fail, tree, wait
 from tests.trees import sessionless
+
+pytestmark = pytest.mark.both_backends
 
 S = run_metadata_pb2.RunMetadata.State
 ExtendedStatus = extended_status_pb2.ExtendedStatus
@@ -33,7 +35,7 @@ def seq(*children: str) -> str:
 
 def records(cell: Cell, stream: str) -> list[object]:
     async def read() -> list[object]:
-        async with await open_sqlite(cell.db) as store:
+        async with await open_store(cell.db) as store:
             return [codec.decode(r) for r in await store.read_stream(stream)]
 
     return asyncio.run(read())
@@ -203,8 +205,8 @@ def test_only_one_operation_by_default(cell: Cell) -> None:
     assert first.name in err.value.details() and "ACCEPTED" in err.value.details()
 
 
-def test_max_operations_allows_several(tmp_path) -> None:
-    cell = Cell(tmp_path / "many.db", max_operations=3)
+def test_max_operations_allows_several(log_db) -> None:
+    cell = Cell(log_db, max_operations=3)
     try:
         names = {cell.client.create(tree(seq(NOOP))).name for _ in range(3)}
         assert len(names) == 3
