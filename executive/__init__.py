@@ -7,6 +7,7 @@ __all__ = [
     "at_rest",
     "audit",
     "blackboard",
+    "channel",
     "cli",
     "client",
     "codec",

@@ -73,11 +73,13 @@ class Actor:
 
     peer: str = ""
     metadata: dict[str, str] = field(default_factory=dict)
+    principal: str = ""  # who the server authenticated (executive.service.guard)
 
     def record(self, command: str, request: Message | None) -> ev.CommandRecorded:
         record = ev.CommandRecorded(command=command)
         record.actor.peer = self.peer
         record.actor.metadata.update(self.metadata)
+        record.actor.principal = self.principal
         if request is not None:
             record.request.Pack(request)
         return record

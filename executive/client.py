@@ -6,7 +6,6 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-import grpc
 from executive_pb.intrinsic.executive import (
     behavior_tree_pb2,
     run_metadata_pb2,
@@ -15,6 +14,8 @@ from executive_pb.intrinsic.executive import executive_service_pb2 as pb
 from executive_pb.intrinsic.executive import executive_service_pb2_grpc as pb_grpc
 from google.longrunning import operations_pb2
 from google.protobuf import json_format, text_format
+
+from executive.channel import ClientSecurity, open_channel
 
 S = run_metadata_pb2.RunMetadata.State
 STOPPED = frozenset({S.SUSPENDED, S.SUCCEEDED, S.FAILED, S.CANCELED})
@@ -45,9 +46,9 @@ def state_of(op: operations_pb2.Operation) -> int:
 
 
 class ExecutiveClient:
-    def __init__(self, address: str) -> None:
+    def __init__(self, address: str, security: ClientSecurity | None = None) -> None:
         self.address = address
-        self.channel = grpc.insecure_channel(address)
+        self.channel = open_channel(address, security)
         self.stub = pb_grpc.ExecutiveServiceStub(self.channel)
 
     def close(self) -> None:

@@ -6,10 +6,11 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
+import os
 import signal
 import threading
 from collections.abc import Callable, Coroutine
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
@@ -19,8 +20,11 @@ from grpc_health.v1 import health
 from eventstore import EventStoreError, StorageError, verify
 from executive.application import Executive, ExecutiveConfig
 from executive.recovery import RecoveryPolicy
+from executive.service.auth import Authenticator
 from executive.service.errors import wait_for_unfinished
+from executive.service.limits import Limits
 from executive.service.server import build_server
+from executive.service.tls import ServerSecurity, check_listen
 from migrations import open_sqlite
 from skills import SkillRegistry, builtin_skills
 
@@ -46,6 +50,9 @@ class ServeConfig:
     # still contain it, which detects a truncated tail. Best kept out of reach of the db's editors.
     head_file: Path | None = None
     scenes_dir: Path | None = None  # where scenes are read and saved (default: sim/scenes)
+    # -- security (issue 14): TLS, authentication, limits --
+    security: ServerSecurity = field(default_factory=ServerSecurity)
+    limits: Limits = field(default_factory=Limits)
 
 
 def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
@@ -87,6 +94,7 @@ class RunningExecutive:
     port: int
     address: str
     health: health.aio.HealthServicer
+    authenticator: Authenticator | None = None  # reloads the token file on SIGHUP
 
     async def begin_stop(self) -> None:
         """Report NOT_SERVING and end every followed event stream, new ones at once.
@@ -116,7 +124,11 @@ async def start_executive(
 
     A log that cannot be opened, is newer than this executive or is corrupt is refused with an
     `EventStoreError` naming the file: better not to serve than to serve a wrong state.
+    An insecure listen address is refused first (`InsecureListenError`).
     """
+    authenticator = config.security.authenticator()
+    check_listen(config.listen, config.security, authenticator)
+    _create_owner_only(config.db)
     try:
         store = await open_sqlite(config.db, head_file=config.head_file)
     except EventStoreError as exc:
@@ -149,13 +161,27 @@ async def start_executive(
             raise StorageError(
                 f"cannot rebuild from the event log {config.db}: {type(exc).__name__}: {exc}"
             ) from exc
-        server, port, health_servicer = await build_server(app, config.listen)
+        server, port, health_servicer = await build_server(
+            app,
+            config.listen,
+            security=config.security,
+            authenticator=authenticator,
+            limits=config.limits,
+        )
         await server.start()
     except BaseException:
         await store.close()
         raise
     host = config.listen.rsplit(":", 1)[0]
-    return RunningExecutive(app, server, port, f"{host}:{port}", health_servicer)
+    return RunningExecutive(app, server, port, f"{host}:{port}", health_servicer, authenticator)
+
+
+def _create_owner_only(db: Path) -> None:
+    """A new log file is readable by its owner only (SQLite gives its -wal and -shm files
+    the same mode); an existing one is left as its owner set it."""
+    if str(db) == ":memory:" or db.exists():
+        return
+    os.close(os.open(db, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
 
 
 async def serve(config: ServeConfig) -> None:
@@ -168,6 +194,9 @@ async def serve(config: ServeConfig) -> None:
     for sig in (signal.SIGINT, signal.SIGTERM):
         with contextlib.suppress(NotImplementedError):
             loop.add_signal_handler(sig, stop.set)
+    if running.authenticator is not None:
+        with contextlib.suppress(NotImplementedError):
+            loop.add_signal_handler(signal.SIGHUP, running.authenticator.reload)
     await stop.wait()
     await running.stop()
 

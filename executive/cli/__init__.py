@@ -26,6 +26,7 @@ from executive.cli import (
     run,
     runs,
     serve,
+    token,
     verify,
     world,
 )
@@ -47,6 +48,7 @@ COMMANDS: list[ModuleType] = [
     fork,
     export,
     verify,
+    token,
 ]
 
 
@@ -54,14 +56,41 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="executive", description="An event-sourced behavior-tree executive."
     )
+    _add_client_security(parser)
     sub = parser.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
         command.register(sub)
     return parser
 
 
+def _add_client_security(parser: argparse.ArgumentParser) -> None:
+    """How commands reach a server: TLS, mutual TLS and a bearer token (before the command:
+    `executive --tls-ca ca.pem --token … ops list --server host:port`)."""
+    group = parser.add_argument_group("connecting to a server (TLS, authentication)")
+    group.add_argument("--tls-ca", metavar="PEM", help="CA of the server's certificate: use TLS")
+    group.add_argument("--tls-cert", metavar="PEM", help="client certificate (mutual TLS)")
+    group.add_argument("--tls-key", metavar="PEM", help="the client certificate's key")
+    group.add_argument(
+        "--token", help="bearer token (default: the EXECUTIVE_TOKEN environment variable)"
+    )
+
+
+def _use_client_security(args: argparse.Namespace) -> None:
+    if not (args.tls_ca or args.tls_cert or args.tls_key or args.token):
+        return  # imports nothing: commands without a server start fast
+    from pathlib import Path
+
+    from executive.channel import ClientSecurity, use
+
+    def path(given: str | None) -> Path | None:
+        return Path(given) if given else None
+
+    use(ClientSecurity(path(args.tls_ca), path(args.tls_cert), path(args.tls_key), args.token))
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    _use_client_security(args)
     try:
         return int(args.handler(args))
     except Exception as exc:

@@ -68,10 +68,11 @@ def open_log(args: argparse.Namespace) -> Iterator[Log]:
 
 class ServerLog:
     def __init__(self, address: str) -> None:
-        import grpc
         from executive_pb.executive.v1 import audit_pb2_grpc
 
-        self._channel = grpc.insecure_channel(address)
+        from executive.channel import open_channel
+
+        self._channel = open_channel(address)
         self.stub = audit_pb2_grpc.AuditStub(self._channel)
 
     def events(

@@ -50,7 +50,43 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="write the log's head (seq and hash) here after every commit; on start the log "
         "must still contain it (a cut-off tail is refused)",
     )
+    _add_security(p)
     p.set_defaults(handler=cmd_serve)
+
+
+def _add_security(p: argparse.ArgumentParser) -> None:
+    """TLS, authentication and limits (issue 14): see the README's Security section."""
+    group = p.add_argument_group("security")
+    group.add_argument("--tls-cert", type=Path, metavar="PEM", help="server certificate: TLS")
+    group.add_argument("--tls-key", type=Path, metavar="PEM", help="the certificate's key")
+    group.add_argument(
+        "--client-ca", type=Path, metavar="PEM", help="require client certificates it signed (mTLS)"
+    )
+    group.add_argument(
+        "--token-file",
+        type=Path,
+        metavar="PATH",
+        help="owner-only JSON: token hashes and certificate subjects → principals and roles "
+        "(reloaded on SIGHUP; `executive token add` writes it)",
+    )
+    group.add_argument(
+        "--insecure",
+        action="store_true",
+        help="allow plaintext and no authentication on a non-loopback --listen",
+    )
+
+
+def _security(args: argparse.Namespace) -> dict[str, object]:
+    from executive.service.tls import ServerSecurity
+
+    security = ServerSecurity(
+        tls_cert=args.tls_cert,
+        tls_key=args.tls_key,
+        client_ca=args.client_ca,
+        token_file=args.token_file,
+        insecure=args.insecure,
+    )
+    return {"security": security}
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
@@ -70,6 +106,13 @@ def cmd_serve(args: argparse.Namespace) -> int:
         meshcat=args.meshcat,
         verify_on_start=not args.no_verify,
         head_file=args.head_file,
+        **_security(args),  # type: ignore[arg-type]
     )
-    asyncio.run(serve(config))
+    from executive.service.auth import TokenFileError
+    from executive.service.tls import InsecureListenError
+
+    try:
+        asyncio.run(serve(config))
+    except (InsecureListenError, TokenFileError) as exc:
+        raise SystemExit(f"executive serve: {exc}") from None
     return 0

@@ -137,9 +137,14 @@ class Timeline:
 
 
 def actor(a: ev.Actor) -> str:
-    """The caller in a few words: peer, and who it says it is (not the client library)."""
+    """The caller in a few words: the authenticated principal (or, in a log from before
+    authentication, the peer), and who it says it is (not the client library)."""
     said = [f"{k}={v}" for k, v in sorted(a.metadata.items()) if k != "user-agent"]
-    return " ".join([a.peer.removeprefix("ipv4:"), *said]) or "-"
+    peer = a.peer.removeprefix("ipv4:")
+    who = a.principal or peer
+    if a.principal == "anonymous" and peer:  # who is unknown: where from says more
+        who = f"anonymous ({peer})"
+    return " ".join([who, *said]) or "-"
 
 
 def _state(state: int) -> str:

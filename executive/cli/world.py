@@ -24,12 +24,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_world(args: argparse.Namespace) -> int:
-    import grpc
     from executive_pb.executive.v1 import sim_pb2 as pb
     from executive_pb.executive.v1 import sim_pb2_grpc as pb_grpc
     from rich.table import Table
 
-    with grpc.insecure_channel(args.server) as channel:
+    from executive.channel import open_channel
+
+    with open_channel(args.server) as channel:
         stub = pb_grpc.WorldStub(channel)
         if args.action == "show":
             show(stub.GetWorld(pb.GetWorldRequest()))

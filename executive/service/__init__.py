@@ -3,12 +3,17 @@
 __all__ = [
     "actor",
     "audit_servicer",
+    "auth",
     "blackboard_servicer",
     "catalog_servicer",
     "decoding",
     "errors",
     "executive_servicer",
+    "guard",
     "health",
+    "limits",
+    "roles",
     "server",
+    "tls",
     "world_servicer",
 ]

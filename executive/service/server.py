@@ -22,11 +22,15 @@ from grpc_reflection.v1alpha import reflection
 
 from executive.application import Executive
 from executive.service.audit_servicer import AuditServicer
+from executive.service.auth import Authenticator
 from executive.service.blackboard_servicer import BlackboardServicer
 from executive.service.catalog_servicer import SkillCatalogServicer
 from executive.service.decoding import ParseRequests
 from executive.service.executive_servicer import ExecutiveServicer
+from executive.service.guard import Guard
 from executive.service.health import HealthServicer
+from executive.service.limits import Limits
+from executive.service.tls import ServerSecurity, check_listen, server_credentials
 
 SERVICE_NAMES = (
     executive_service_pb2.DESCRIPTOR.services_by_name["ExecutiveService"].full_name,
@@ -43,12 +47,25 @@ _background: set[asyncio.Future[None]] = set()
 
 
 async def build_server(
-    app: Executive, address: str
+    app: Executive,
+    address: str,
+    *,
+    security: ServerSecurity | None = None,
+    authenticator: Authenticator | None = None,
+    limits: Limits | None = None,
 ) -> tuple[grpc.aio.Server, int, health.aio.HealthServicer]:
     """A ready (not yet started) server bound to `address`; returns it, its port and its
-    health service (which a stopping executive turns NOT_SERVING)."""
+    health service (which a stopping executive turns NOT_SERVING). Callers are checked by the
+    guard with `authenticator` (default: `security`'s); an insecure address is refused before
+    anything binds (executive.service.tls)."""
+    security = security or ServerSecurity()
+    authenticator = authenticator or security.authenticator()
+    check_listen(address, security, authenticator)
+    credentials = server_credentials(security)
+    guard = Guard(app, authenticator, limits or Limits())
     server = grpc.aio.server(
-        interceptors=[ParseRequests()],
+        # ParseRequests first: the guard sees parsed requests (to log a refused one).
+        interceptors=[ParseRequests(), guard],
         options=[
             ("grpc.max_receive_message_length", MAX_MESSAGE_BYTES),
             ("grpc.max_send_message_length", MAX_MESSAGE_BYTES),
@@ -91,7 +108,10 @@ async def build_server(
     reflection.enable_server_reflection(
         (*names, health.SERVICE_NAME, reflection.SERVICE_NAME), server
     )
-    port = server.add_insecure_port(address)
+    if credentials is None:
+        port = server.add_insecure_port(address)
+    else:
+        port = server.add_secure_port(address, credentials)
     if port == 0:
         raise OSError(f"cannot listen on {address}")
     return server, port, health_servicer

@@ -131,7 +131,7 @@ def test_oversized_tree_is_refused(cell: Cell) -> None:
     with pytest.raises(grpc.RpcError) as err:
         cell.client.create(tree(f'tree_id: "big" root {{ sequence {{ {children} }} }}'))
     assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
-    assert "more than 10000 nodes" in err.value.details()
+    assert "10002 nodes exceed the limit of 10000 (max_tree_nodes)" in err.value.details()
     assert cell.client.list() == []
 
 

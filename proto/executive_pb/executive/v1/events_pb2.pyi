@@ -17,7 +17,7 @@ from typing import ClassVar as _ClassVar, Optional as _Optional, Union as _Union
 DESCRIPTOR: _descriptor.FileDescriptor
 
 class Actor(_message.Message):
-    __slots__ = ("peer", "metadata")
+    __slots__ = ("peer", "metadata", "principal")
     class MetadataEntry(_message.Message):
         __slots__ = ("key", "value")
         KEY_FIELD_NUMBER: _ClassVar[int]
@@ -27,9 +27,11 @@ class Actor(_message.Message):
         def __init__(self, key: _Optional[str] = ..., value: _Optional[str] = ...) -> None: ...
     PEER_FIELD_NUMBER: _ClassVar[int]
     METADATA_FIELD_NUMBER: _ClassVar[int]
+    PRINCIPAL_FIELD_NUMBER: _ClassVar[int]
     peer: str
     metadata: _containers.ScalarMap[str, str]
-    def __init__(self, peer: _Optional[str] = ..., metadata: _Optional[_Mapping[str, str]] = ...) -> None: ...
+    principal: str
+    def __init__(self, peer: _Optional[str] = ..., metadata: _Optional[_Mapping[str, str]] = ..., principal: _Optional[str] = ...) -> None: ...
 
 class CommandRecorded(_message.Message):
     __slots__ = ("command", "request", "actor", "at", "accepted", "code", "reason", "operation_name")
