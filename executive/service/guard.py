@@ -123,6 +123,17 @@ class Guard(grpc.aio.ServerInterceptor):
             await context.abort(grpc.StatusCode.UNAUTHENTICATED, f"{command}: {exc}")
             raise  # abort raised already; this line tells type checkers so
         CALLER.set(principal)
+        # Before the role check: refused calls count too (each is written to the log).
+        bucket = self._buckets.setdefault(
+            principal.name,
+            TokenBucket(self.limits.requests_per_second, self.limits.request_burst),
+        )
+        if not bucket.take():
+            await context.abort(
+                grpc.StatusCode.RESOURCE_EXHAUSTED,
+                f"{command}: {principal.name} exceeds the request rate limit "
+                f"({self.limits.requests_per_second:g}/s, bursts of {self.limits.request_burst})",
+            )
         needed = required_role(method)
         if principal.role < needed:
             has = principal.role.label if principal.role is not Role.NONE else "no role"
@@ -133,16 +144,6 @@ class Guard(grpc.aio.ServerInterceptor):
                 PermissionDeniedError(
                     f"{command} needs the {needed.label} role; {principal.name} has {has}"
                 ),
-            )
-        bucket = self._buckets.setdefault(
-            principal.name,
-            TokenBucket(self.limits.requests_per_second, self.limits.request_burst),
-        )
-        if not bucket.take():
-            await context.abort(
-                grpc.StatusCode.RESOURCE_EXHAUSTED,
-                f"{command}: {principal.name} exceeds the request rate limit "
-                f"({self.limits.requests_per_second:g}/s, bursts of {self.limits.request_burst})",
             )
         problem = self._too_big(command, request)
         if problem is not None:

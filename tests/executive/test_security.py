@@ -525,3 +525,16 @@ def test_expiry_needs_a_time_zone(tmp_path: Path, pki: Pki) -> None:
     security = ServerSecurity(pki.server.cert, pki.server.key, token_file=path)
     with pytest.raises(TokenFileError, match="time zone"):
         security.authenticator()
+
+
+def test_a_message_beyond_the_size_limit_is_refused(server: EmbeddedExecutive, pki: Pki) -> None:
+    from executive.service.server import MAX_MESSAGE_BYTES
+
+    huge = tree(f'tree_id: "t" root {NOOP}')
+    huge.name = "x" * (MAX_MESSAGE_BYTES + 1)
+    with client_as(server, pki, "olga") as olga:
+        with pytest.raises(grpc.RpcError) as err:
+            olga.create(huge)
+        assert err.value.code() == grpc.StatusCode.RESOURCE_EXHAUSTED
+        assert str(MAX_MESSAGE_BYTES) in err.value.details()
+        assert olga.list() == []
