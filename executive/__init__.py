@@ -17,6 +17,7 @@ __all__ = [
     "history",
     "integrity",
     "lifecycle",
+    "metrics",
     "operation",
     "recording",
     "recovery",

@@ -12,7 +12,7 @@ import threading
 from collections.abc import Callable, Coroutine
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import grpc
 from grpc_health.v1 import health
@@ -53,6 +53,7 @@ class ServeConfig:
     # -- security (issue 14): TLS, authentication, limits --
     security: ServerSecurity = field(default_factory=ServerSecurity)
     limits: Limits = field(default_factory=Limits)
+    metrics: str | None = None  # HOST:PORT to serve Prometheus metrics on (executive.metrics)
 
 
 def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
@@ -95,6 +96,8 @@ class RunningExecutive:
     address: str
     health: health.aio.HealthServicer
     authenticator: Authenticator | None = None  # reloads the token file on SIGHUP
+    metrics_address: str | None = None  # where /metrics is served, if it is
+    metrics_server: Any = None
 
     async def begin_stop(self) -> None:
         """Report NOT_SERVING and end every followed event stream, new ones at once.
@@ -115,6 +118,9 @@ class RunningExecutive:
                 await wait_for_unfinished()
         await self.app.close()
         await self.app.store.close()
+        if self.metrics_server is not None:
+            self.metrics_server.shutdown()
+            self.metrics_server.server_close()
 
 
 async def start_executive(
@@ -145,6 +151,12 @@ async def start_executive(
                 f"the event log {config.db} fails verification at seq {report.first_bad_seq} "
                 f"({report.problem}): {report.detail}; refusing to serve from it"
             )
+    metrics = None
+    if config.metrics is not None:
+        from executive.metrics import ExecutiveMetrics, MeteredRecorder
+
+        metrics = ExecutiveMetrics()
+        store = MeteredRecorder(store, metrics)  # type: ignore[assignment]
     try:
         world = _world_host(config)
         app = Executive(
@@ -169,11 +181,25 @@ async def start_executive(
             limits=config.limits,
         )
         await server.start()
+        metrics_server, metrics_address = None, None
+        if metrics is not None and config.metrics is not None:
+            metrics.watch(lambda: [op.state.state for op in app.list()], config.db)
+            metrics_server, metrics_port = metrics.serve(config.metrics)
+            metrics_address = f"{config.metrics.rpartition(':')[0]}:{metrics_port}"
     except BaseException:
         await store.close()
         raise
     host = config.listen.rsplit(":", 1)[0]
-    return RunningExecutive(app, server, port, f"{host}:{port}", health_servicer, authenticator)
+    return RunningExecutive(
+        app,
+        server,
+        port,
+        f"{host}:{port}",
+        health_servicer,
+        authenticator,
+        metrics_address,
+        metrics_server,
+    )
 
 
 def _create_owner_only(db: Path) -> None:
@@ -189,6 +215,8 @@ async def serve(config: ServeConfig) -> None:
     running = await start_executive(config)
     log.info("executive serving on %s (log %s)", running.address, config.db)
     print(f"executive serving on {running.address} (log {config.db})", flush=True)
+    if running.metrics_address is not None:
+        print(f"metrics: http://{running.metrics_address}/metrics", flush=True)
     stop = asyncio.Event()
     loop = asyncio.get_running_loop()
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -217,6 +245,12 @@ class EmbeddedExecutive:
     def address(self) -> str:
         assert self._running is not None
         return self._running.address
+
+    @property
+    def metrics_address(self) -> str | None:
+        """HOST:PORT of /metrics, when the config asks for metrics."""
+        assert self._running is not None
+        return self._running.metrics_address
 
     @property
     def app(self) -> Executive:

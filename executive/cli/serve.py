@@ -55,8 +55,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _add_security(p: argparse.ArgumentParser) -> None:
-    """TLS, authentication and limits (issue 14): see the README's Security section."""
-    group = p.add_argument_group("security")
+    """TLS, authentication and metrics (issue 14): see the README's Security section."""
+    group = p.add_argument_group("security and observability")
     group.add_argument("--tls-cert", type=Path, metavar="PEM", help="server certificate: TLS")
     group.add_argument("--tls-key", type=Path, metavar="PEM", help="the certificate's key")
     group.add_argument(
@@ -68,6 +68,9 @@ def _add_security(p: argparse.ArgumentParser) -> None:
         metavar="PATH",
         help="owner-only JSON: token hashes and certificate subjects → principals and roles "
         "(reloaded on SIGHUP; `executive token add` writes it)",
+    )
+    group.add_argument(
+        "--metrics", metavar="HOST:PORT", help="serve Prometheus metrics at /metrics there"
     )
     group.add_argument(
         "--insecure",
@@ -86,7 +89,7 @@ def _security(args: argparse.Namespace) -> dict[str, object]:
         token_file=args.token_file,
         insecure=args.insecure,
     )
-    return {"security": security}
+    return {"security": security, "metrics": args.metrics}
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
