@@ -18,6 +18,7 @@ __all__ = [
     "integrity",
     "lifecycle",
     "metrics",
+    "observed",
     "operation",
     "recording",
     "recovery",
@@ -32,6 +33,7 @@ __all__ = [
     "store_health",
     "streams",
     "timetravel",
+    "tracing",
     "views",
     "world",
 ]

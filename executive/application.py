@@ -115,6 +115,7 @@ class Executive:
         self._clock = clock
         self._new_name = new_name
         self._operations: dict[str, Operation] = {}
+        self.new_trace_id: Callable[[], str] | None = None  # set when runs are traced
         self._create_lock = asyncio.Lock()
         self._view_lock = asyncio.Lock()
         self.snapshots = SnapshotBook(store, clock)
@@ -393,6 +394,8 @@ class Executive:
         def decide(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Message]:
             events = aggregate.decide_start(s, request, now)  # state and options first
             self._check_scene(request.scene_id)
+            if self.new_trace_id is not None:  # executive.tracing: the run's trace, in the log
+                events[0].tracing_info.trace_id = self.new_trace_id()  # type: ignore[attr-defined]
             return events
 
         return await self.command(name, "StartOperation", request, actor, decide)

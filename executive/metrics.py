@@ -1,14 +1,14 @@
 """Prometheus metrics (`executive serve --metrics HOST:PORT`), read off what the log records.
 
-The counters follow the events as they are committed (`MeteredRecorder` wraps the store's
-`append`), so they agree with the log: a command counted is a `CommandRecorded` in the log, a
-skill call timed is a `SkillCallStarted` and its `SkillCallFinished`. Operations by state are
-read from the live operations at each scrape, the log's size from its files.
+The counters follow the events as they are committed (`observe_append` watches the store's
+appends, executive.observed), so they agree with the log: a command counted is a
+`CommandRecorded` in the log, a skill call timed is a `SkillCallStarted` and its
+`SkillCallFinished`. Operations by state are read from the live operations at each scrape, the
+log's size from its files.
 """
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
@@ -20,7 +20,7 @@ from prometheus_client import CollectorRegistry, Counter, Histogram, start_http_
 from prometheus_client.core import GaugeMetricFamily
 from prometheus_client.registry import Collector
 
-from eventstore import NewEvent, Recorder
+from eventstore import NewEvent
 
 S = run_metadata_pb2.RunMetadata.State
 Outcome = ev.SkillCallFinished.Outcome
@@ -143,20 +143,3 @@ class _Live(Collector):
         yield GaugeMetricFamily(
             "executive_log_size_bytes", "The event log's files (database and WAL)", value=size
         )
-
-
-class MeteredRecorder:
-    """The store, with each append timed and its events counted (everything else delegated)."""
-
-    def __init__(self, store: Recorder, metrics: ExecutiveMetrics) -> None:
-        self._store = store
-        self._metrics = metrics
-
-    async def append(self, stream: str, events: Sequence[NewEvent], *args: Any, **kw: Any) -> Any:
-        began = time.perf_counter()
-        result = await self._store.append(stream, events, *args, **kw)
-        self._metrics.observe_append(stream, events, time.perf_counter() - began)
-        return result
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._store, name)

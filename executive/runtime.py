@@ -54,6 +54,8 @@ class ServeConfig:
     security: ServerSecurity = field(default_factory=ServerSecurity)
     limits: Limits = field(default_factory=Limits)
     metrics: str | None = None  # HOST:PORT to serve Prometheus metrics on (executive.metrics)
+    # An opentelemetry TracerProvider: a trace per run, a span per node and skill call.
+    tracer_provider: Any = None
 
 
 def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
@@ -151,12 +153,22 @@ async def start_executive(
                 f"the event log {config.db} fails verification at seq {report.first_bad_seq} "
                 f"({report.problem}): {report.detail}; refusing to serve from it"
             )
-    metrics = None
+    metrics, observers = None, []
     if config.metrics is not None:
-        from executive.metrics import ExecutiveMetrics, MeteredRecorder
+        from executive.metrics import ExecutiveMetrics
 
         metrics = ExecutiveMetrics()
-        store = MeteredRecorder(store, metrics)  # type: ignore[assignment]
+        observers.append(metrics.observe_append)
+    tracer = None
+    if config.tracer_provider is not None:
+        from executive.tracing import RunTracer
+
+        tracer = RunTracer(config.tracer_provider)
+        observers.append(tracer.observe_append)
+    if observers:
+        from executive.observed import ObservedRecorder
+
+        store = ObservedRecorder(store, observers)  # type: ignore[assignment]
     try:
         world = _world_host(config)
         app = Executive(
@@ -173,6 +185,8 @@ async def start_executive(
             raise StorageError(
                 f"cannot rebuild from the event log {config.db}: {type(exc).__name__}: {exc}"
             ) from exc
+        if tracer is not None:  # runs started from now on get a trace id (RunMetadata)
+            app.new_trace_id = tracer.new_trace_id
         server, port, health_servicer = await build_server(
             app,
             config.listen,

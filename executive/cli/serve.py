@@ -73,6 +73,12 @@ def _add_security(p: argparse.ArgumentParser) -> None:
         "--metrics", metavar="HOST:PORT", help="serve Prometheus metrics at /metrics there"
     )
     group.add_argument(
+        "--traces",
+        choices=("console", "otlp"),
+        help="OpenTelemetry traces, a trace per run: printed, or sent by OTLP/gRPC to "
+        "OTEL_EXPORTER_OTLP_ENDPOINT (needs opentelemetry-exporter-otlp-proto-grpc)",
+    )
+    group.add_argument(
         "--insecure",
         action="store_true",
         help="allow plaintext and no authentication on a non-loopback --listen",
@@ -89,7 +95,33 @@ def _security(args: argparse.Namespace) -> dict[str, object]:
         token_file=args.token_file,
         insecure=args.insecure,
     )
-    return {"security": security, "metrics": args.metrics}
+    return {
+        "security": security,
+        "metrics": args.metrics,
+        "tracer_provider": _tracer_provider(args.traces),
+    }
+
+
+def _tracer_provider(traces: str | None) -> object:
+    if traces is None:
+        return None
+    from opentelemetry.sdk.trace import TracerProvider
+    from opentelemetry.sdk.trace.export import BatchSpanProcessor, ConsoleSpanExporter
+
+    if traces == "console":
+        exporter: object = ConsoleSpanExporter()
+    else:
+        try:
+            from opentelemetry.exporter.otlp.proto.grpc.trace_exporter import OTLPSpanExporter
+        except ImportError:
+            raise SystemExit(
+                "--traces otlp needs the OTLP exporter: pip install "
+                "opentelemetry-exporter-otlp-proto-grpc"
+            ) from None
+        exporter = OTLPSpanExporter()
+    provider = TracerProvider()
+    provider.add_span_processor(BatchSpanProcessor(exporter))  # type: ignore[arg-type]
+    return provider
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
@@ -118,4 +150,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
         asyncio.run(serve(config))
     except (InsecureListenError, TokenFileError) as exc:
         raise SystemExit(f"executive serve: {exc}") from None
+    finally:
+        if config.tracer_provider is not None:  # send the spans still batched
+            config.tracer_provider.shutdown()
     return 0
