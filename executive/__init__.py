@@ -17,6 +17,7 @@ __all__ = [
     "history",
     "integrity",
     "lifecycle",
+    "log_format",
     "metrics",
     "observed",
     "operation",

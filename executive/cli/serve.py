@@ -79,6 +79,12 @@ def _add_security(p: argparse.ArgumentParser) -> None:
         "OTEL_EXPORTER_OTLP_ENDPOINT (needs opentelemetry-exporter-otlp-proto-grpc)",
     )
     group.add_argument(
+        "--log-format",
+        choices=("text", "json"),
+        help="log to standard error at INFO, as text or one JSON object a line "
+        "(default: warnings only, as text)",
+    )
+    group.add_argument(
         "--insecure",
         action="store_true",
         help="allow plaintext and no authentication on a non-loopback --listen",
@@ -145,6 +151,11 @@ def cmd_serve(args: argparse.Namespace) -> int:
     )
     from executive.service.auth import TokenFileError
     from executive.service.tls import InsecureListenError
+
+    if args.log_format is not None:
+        from executive.log_format import configure
+
+        configure(args.log_format)
 
     try:
         asyncio.run(serve(config))
