@@ -26,7 +26,7 @@ from google.protobuf.message import Message
 
 from bt.load import TreeValidationError, load_tree
 from eventstore import ANY_VERSION, NO_STREAM, NewEvent, Recorder
-from executive import aggregate, codec, timetravel
+from executive import aggregate, codec, log_context, timetravel
 from executive.aggregate import OperationState, fold, stream_name
 from executive.at_rest import at_rest_summary, record_at_rest
 from executive.errors import (
@@ -39,6 +39,7 @@ from executive.errors import (
 from executive.lifecycle import TERMINAL
 from executive.operation import Decide, Operation
 from executive.recovery import RecoveryPolicy
+from executive.resources import cell_handles
 from executive.snapshots import SnapshotBook
 from executive.store_health import StoreHealth, cannot_write
 from executive.streams import (
@@ -47,6 +48,7 @@ from executive.streams import (
     EXECUTIVE_STREAM,
     OPERATION_PREFIX,
 )
+from executive.world_ids import WORLD_IDS
 from skills import SkillRegistry
 
 if TYPE_CHECKING:
@@ -132,6 +134,7 @@ class Executive:
         lifecycle events alone (`aggregate.fold_lifecycle`, exact in what operations are
         listed by), and folded on first need. Operations are in the order of their names.
         """
+        log_context.begin_session()  # §5.24: a new session id at each start
         closed = {
             event.stream
             for event in map(codec.decode, await self.store.read_stream(CLOSED_STREAM))
@@ -346,7 +349,12 @@ class Executive:
 
     def _load(self, tree: behavior_tree_pb2.BehaviorTree) -> behavior_tree_pb2.BehaviorTree:
         try:
-            return load_tree(tree, skills=self.skills, new_tree_id=lambda: str(uuid.uuid4()))
+            return load_tree(
+                tree,
+                skills=self.skills,
+                new_tree_id=lambda: str(uuid.uuid4()),
+                handles=cell_handles(self.world is not None),
+            )
         except TreeValidationError as exc:
             raise InvalidTreeError(str(exc), tree_id=exc.tree_id, node_id=exc.node_id) from exc
 
@@ -392,7 +400,8 @@ class Executive:
         self, name: str, request: executive_service_pb2.StartOperationRequest, actor: Actor
     ) -> Operation:
         def decide(s: OperationState, now: timestamp_pb2.Timestamp) -> list[Message]:
-            events = aggregate.decide_start(s, request, now)  # state and options first
+            handles = cell_handles(self.world is not None)
+            events = aggregate.decide_start(s, request, now, handles=handles)  # state, options
             self._check_scene(request.scene_id)
             if self.new_trace_id is not None:  # executive.tracing: the run's trace, in the log
                 events[0].tracing_info.trace_id = self.new_trace_id()  # type: ignore[attr-defined]
@@ -401,6 +410,8 @@ class Executive:
         return await self.command(name, "StartOperation", request, actor, decide)
 
     def _check_scene(self, scene_id: str) -> None:
+        if scene_id in WORLD_IDS:  # without a simulated cell they change nothing
+            return
         if scene_id and (self.world is None or not self.world.has_scene(scene_id)):
             known = ", ".join(self.world.scene_names()) if self.world else "none: no simulation"
             raise InvalidRequestError(f"scene_id: no scene {scene_id!r} (known: {known})")

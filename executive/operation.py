@@ -40,6 +40,7 @@ from executive.errors import ExecutiveError, StoreUnavailableError, log_error
 from executive.history import operation_events
 from executive.lifecycle import TERMINAL
 from executive.recovery import RecoveryPolicy, recovery_events
+from executive.resources import bound_handles
 from executive.run_step import next_events
 from executive.run_world import RunWorld
 from executive.skill_runner import SkillRunner, log_if_failed
@@ -320,7 +321,8 @@ class Operation:
             return
         for call in self.state.run.calls_in_flight():
             if not self._runner.running(call.call_id):
-                self._runner.start(call, self._execute_timeout(call))
+                resources = bound_handles(self.state, call)  # §5.16: the call's handles
+                self._runner.start(call, self._execute_timeout(call), resources)
 
     def _dispatch(self, events: list[Message]) -> None:
         """Act on committed events: pass on cancel requests, stop waiting for abandoned

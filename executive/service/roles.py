@@ -72,6 +72,7 @@ _BY_SERVICE: dict[str, dict[str, Role]] = {
         "GetWorld": VIEWER,
         "GetWorldSnapshot": VIEWER,
         "ListScenes": VIEWER,
+        "ListResources": VIEWER,
         "SaveScene": ADMIN,
     },
     _AUDIT: {
