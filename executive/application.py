@@ -75,11 +75,13 @@ class Actor:
 
     peer: str = ""
     metadata: dict[str, str] = field(default_factory=dict)
+    principal: str = ""  # who the server authenticated (executive.service.guard)
 
     def record(self, command: str, request: Message | None) -> ev.CommandRecorded:
         record = ev.CommandRecorded(command=command)
         record.actor.peer = self.peer
         record.actor.metadata.update(self.metadata)
+        record.actor.principal = self.principal
         if request is not None:
             record.request.Pack(request)
         return record
@@ -115,6 +117,7 @@ class Executive:
         self._clock = clock
         self._new_name = new_name
         self._operations: dict[str, Operation] = {}
+        self.new_trace_id: Callable[[], str] | None = None  # set when runs are traced
         self._create_lock = asyncio.Lock()
         self._view_lock = asyncio.Lock()
         self.snapshots = SnapshotBook(store, clock)
@@ -400,6 +403,8 @@ class Executive:
             handles = cell_handles(self.world is not None)
             events = aggregate.decide_start(s, request, now, handles=handles)  # state, options
             self._check_scene(request.scene_id)
+            if self.new_trace_id is not None:  # executive.tracing: the run's trace, in the log
+                events[0].tracing_info.trace_id = self.new_trace_id()  # type: ignore[attr-defined]
             return events
 
         return await self.command(name, "StartOperation", request, actor, decide)

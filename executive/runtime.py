@@ -7,22 +7,26 @@ import asyncio
 import contextlib
 import dataclasses
 import logging
+import os
 import signal
 import threading
 from collections.abc import Callable, Coroutine
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import grpc
 from grpc_health.v1 import health
 
-from eventstore import EventStoreError, StorageError, describe_location, verify
+from eventstore import EventStoreError, StorageError, describe_location, is_database_url, verify
 from executive.application import Executive, ExecutiveConfig
 from executive.ownership import LeaseKeeper, default_owner, take_log_lease
 from executive.recovery import RecoveryPolicy
+from executive.service.auth import Authenticator
 from executive.service.errors import wait_for_unfinished
+from executive.service.limits import Limits
 from executive.service.server import build_server
+from executive.service.tls import ServerSecurity, check_listen
 from migrations import open_store
 from skills import SkillRegistry, builtin_skills
 
@@ -51,6 +55,12 @@ class ServeConfig:
     # seconds, renewed), waiting as a standby until then; see executive.ownership.
     lease_ttl: float | None = None
     scenes_dir: Path | None = None  # where scenes are read and saved (default: sim/scenes)
+    # -- security (issue 14): TLS, authentication, limits --
+    security: ServerSecurity = field(default_factory=ServerSecurity)
+    limits: Limits = field(default_factory=Limits)
+    metrics: str | None = None  # HOST:PORT to serve Prometheus metrics on (executive.metrics)
+    # An opentelemetry TracerProvider: a trace per run, a span per node and skill call.
+    tracer_provider: Any = None
 
 
 def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
@@ -94,6 +104,9 @@ class RunningExecutive:
     health: health.aio.HealthServicer
     lease: LeaseKeeper | None = None
     lost_lease: asyncio.Event = dataclasses.field(default_factory=asyncio.Event)
+    authenticator: Authenticator | None = None  # reloads the token file on SIGHUP
+    metrics_address: str | None = None  # where /metrics is served, if it is
+    metrics_server: Any = None
 
     async def begin_stop(self) -> None:
         """Report NOT_SERVING and end every followed event stream, new ones at once.
@@ -116,6 +129,9 @@ class RunningExecutive:
         if self.lease is not None:
             await self.lease.release()
         await self.app.store.close()
+        if self.metrics_server is not None:
+            self.metrics_server.shutdown()
+            self.metrics_server.server_close()
 
 
 async def start_executive(
@@ -125,8 +141,13 @@ async def start_executive(
 
     A log that cannot be opened, is newer than this executive or is corrupt is refused with an
     `EventStoreError` naming the file: better not to serve than to serve a wrong state.
+    An insecure listen address is refused first (`InsecureListenError`).
     """
     where = describe_location(config.db)
+    authenticator = config.security.authenticator()
+    check_listen(config.listen, config.security, authenticator)
+    if not is_database_url(str(config.db)):
+        _create_owner_only(Path(config.db))
     try:
         store = await open_store(config.db, head_file=config.head_file)
     except EventStoreError as exc:
@@ -153,6 +174,22 @@ async def start_executive(
                 f"the event log {where} fails verification at seq {report.first_bad_seq} "
                 f"({report.problem}): {report.detail}; refusing to serve from it"
             )
+    metrics, observers = None, []
+    if config.metrics is not None:
+        from executive.metrics import ExecutiveMetrics
+
+        metrics = ExecutiveMetrics()
+        observers.append(metrics.observe_append)
+    tracer = None
+    if config.tracer_provider is not None:
+        from executive.tracing import RunTracer
+
+        tracer = RunTracer(config.tracer_provider)
+        observers.append(tracer.observe_append)
+    if observers:
+        from executive.observed import ObservedRecorder
+
+        store = ObservedRecorder(store, observers)  # type: ignore[assignment]
     try:
         world = _world_host(config)
         app = Executive(
@@ -169,15 +206,46 @@ async def start_executive(
             raise StorageError(
                 f"cannot rebuild from the event log {where}: {type(exc).__name__}: {exc}"
             ) from exc
-        server, port, health_servicer = await build_server(app, config.listen)
+        if tracer is not None:  # runs started from now on get a trace id (RunMetadata)
+            app.new_trace_id = tracer.new_trace_id
+        server, port, health_servicer = await build_server(
+            app,
+            config.listen,
+            security=config.security,
+            authenticator=authenticator,
+            limits=config.limits,
+        )
         await server.start()
+        metrics_server, metrics_address = None, None
+        if metrics is not None and config.metrics is not None:
+            log_file = None if is_database_url(str(config.db)) else Path(config.db)
+            metrics.watch(lambda: [op.state.state for op in app.list()], log_file)
+            metrics_server, metrics_port = metrics.serve(config.metrics)
+            metrics_address = f"{config.metrics.rpartition(':')[0]}:{metrics_port}"
     except BaseException:
         await store.close()
         raise
     host = config.listen.rsplit(":", 1)[0]
     return RunningExecutive(
-        app, server, port, f"{host}:{port}", health_servicer, keeper, lost_lease
+        app,
+        server,
+        port,
+        f"{host}:{port}",
+        health_servicer,
+        keeper,
+        lost_lease,
+        authenticator,
+        metrics_address,
+        metrics_server,
     )
+
+
+def _create_owner_only(db: Path) -> None:
+    """A new log file is readable by its owner only (SQLite gives its -wal and -shm files
+    the same mode); an existing one is left as its owner set it."""
+    if str(db) == ":memory:" or db.exists():
+        return
+    os.close(os.open(db, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
 
 
 async def serve(config: ServeConfig) -> int:
@@ -187,11 +255,16 @@ async def serve(config: ServeConfig) -> int:
     where = describe_location(config.db)
     log.info("executive serving on %s (log %s)", running.address, where)
     print(f"executive serving on {running.address} (log {where})", flush=True)
+    if running.metrics_address is not None:
+        print(f"metrics: http://{running.metrics_address}/metrics", flush=True)
     stop = asyncio.Event()
     loop = asyncio.get_running_loop()
     for sig in (signal.SIGINT, signal.SIGTERM):
         with contextlib.suppress(NotImplementedError):
             loop.add_signal_handler(sig, stop.set)
+    if running.authenticator is not None:
+        with contextlib.suppress(NotImplementedError):
+            loop.add_signal_handler(signal.SIGHUP, running.authenticator.reload)
     waits = [asyncio.ensure_future(stop.wait()), asyncio.ensure_future(running.lost_lease.wait())]
     await asyncio.wait(waits, return_when=asyncio.FIRST_COMPLETED)
     for waiting in waits:
@@ -216,6 +289,12 @@ class EmbeddedExecutive:
     def address(self) -> str:
         assert self._running is not None
         return self._running.address
+
+    @property
+    def metrics_address(self) -> str | None:
+        """HOST:PORT of /metrics, when the config asks for metrics."""
+        assert self._running is not None
+        return self._running.metrics_address
 
     @property
     def app(self) -> Executive:

@@ -58,7 +58,84 @@ def register(sub: argparse._SubParsersAction) -> None:
         "the log's lease (renewed every third of SECONDS), as a standby until then; an "
         "executive that loses it stops (exit 4)",
     )
+    _add_security(p)
     p.set_defaults(handler=cmd_serve)
+
+
+def _add_security(p: argparse.ArgumentParser) -> None:
+    """TLS, authentication and metrics (issue 14): see the README's Security section."""
+    group = p.add_argument_group("security and observability")
+    group.add_argument("--tls-cert", type=Path, metavar="PEM", help="server certificate: TLS")
+    group.add_argument("--tls-key", type=Path, metavar="PEM", help="the certificate's key")
+    group.add_argument(
+        "--client-ca", type=Path, metavar="PEM", help="require client certificates it signed (mTLS)"
+    )
+    group.add_argument(
+        "--token-file",
+        type=Path,
+        metavar="PATH",
+        help="owner-only JSON: token hashes and certificate subjects → principals and roles "
+        "(reloaded on SIGHUP; `executive token add` writes it)",
+    )
+    group.add_argument(
+        "--metrics", metavar="HOST:PORT", help="serve Prometheus metrics at /metrics there"
+    )
+    group.add_argument(
+        "--traces",
+        choices=("console", "otlp"),
+        help="OpenTelemetry traces, a trace per run: printed, or sent by OTLP/gRPC to "
+        "OTEL_EXPORTER_OTLP_ENDPOINT (needs opentelemetry-exporter-otlp-proto-grpc)",
+    )
+    group.add_argument(
+        "--log-format",
+        choices=("text", "json"),
+        help="log to standard error at INFO, as text or one JSON object a line "
+        "(default: warnings only, as text)",
+    )
+    group.add_argument(
+        "--insecure",
+        action="store_true",
+        help="allow plaintext and no authentication on a non-loopback --listen",
+    )
+
+
+def _security(args: argparse.Namespace) -> dict[str, object]:
+    from executive.service.tls import ServerSecurity
+
+    security = ServerSecurity(
+        tls_cert=args.tls_cert,
+        tls_key=args.tls_key,
+        client_ca=args.client_ca,
+        token_file=args.token_file,
+        insecure=args.insecure,
+    )
+    return {
+        "security": security,
+        "metrics": args.metrics,
+        "tracer_provider": _tracer_provider(args.traces),
+    }
+
+
+def _tracer_provider(traces: str | None) -> object:
+    if traces is None:
+        return None
+    from opentelemetry.sdk.trace import TracerProvider
+    from opentelemetry.sdk.trace.export import BatchSpanProcessor, ConsoleSpanExporter
+
+    if traces == "console":
+        exporter: object = ConsoleSpanExporter()
+    else:
+        try:
+            from opentelemetry.exporter.otlp.proto.grpc.trace_exporter import OTLPSpanExporter
+        except ImportError:
+            raise SystemExit(
+                "--traces otlp needs the OTLP exporter: pip install "
+                "opentelemetry-exporter-otlp-proto-grpc"
+            ) from None
+        exporter = OTLPSpanExporter()
+    provider = TracerProvider()
+    provider.add_span_processor(BatchSpanProcessor(exporter))  # type: ignore[arg-type]
+    return provider
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
@@ -80,7 +157,22 @@ def cmd_serve(args: argparse.Namespace) -> int:
         verify_on_start=not args.no_verify,
         head_file=args.head_file,
         lease_ttl=args.lease_ttl,
+        **_security(args),  # type: ignore[arg-type]
     )
     if args.lease_ttl is not None and not isinstance(config.db, str):
         raise SystemExit("--lease-ttl needs a PostgreSQL log (--db postgresql+asyncpg://...)")
-    return asyncio.run(serve(config))
+    from executive.service.auth import TokenFileError
+    from executive.service.tls import InsecureListenError
+
+    if args.log_format is not None:
+        from executive.log_format import configure
+
+        configure(args.log_format)
+
+    try:
+        return asyncio.run(serve(config))
+    except (InsecureListenError, TokenFileError) as exc:
+        raise SystemExit(f"executive serve: {exc}") from None
+    finally:
+        if config.tracer_provider is not None:  # send the spans still batched
+            config.tracer_provider.shutdown()
