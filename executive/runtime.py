@@ -22,6 +22,7 @@ from executive.recovery import RecoveryPolicy
 from executive.service.errors import wait_for_unfinished
 from executive.service.server import build_server
 from skills import SkillRegistry, builtin_skills
+from skills.plugins import register_plugins
 
 if TYPE_CHECKING:
     from executive.world import WorldHost
@@ -44,6 +45,10 @@ class ServeConfig:
     # Keep the log's head (seq, hash) in this file after every commit; on start the log must
     # still contain it, which detects a truncated tail. Best kept out of reach of the db's editors.
     head_file: Path | None = None
+    # Skill plug-ins: `module:attribute` references (`--skills`), and whether the installed
+    # packages' entry points (group `executive.skills`) are loaded too.
+    skills: tuple[str, ...] = ()
+    plugins: bool = True
 
 
 def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
@@ -132,9 +137,12 @@ async def start_executive(
             )
     try:
         world = _world_host(config)
+        if skills is None:
+            skills = default_skills(test_skills=config.test_skills, world=world)
+            register_plugins(skills, config.skills, installed=config.plugins)
         app = Executive(
             store,
-            skills or default_skills(test_skills=config.test_skills, world=world),
+            skills,
             world=world,
             config=ExecutiveConfig(
                 max_operations=config.max_operations, on_recovery=config.on_recovery

@@ -59,6 +59,9 @@ class SkillContext:
     sleep_fn: Callable[[float], Awaitable[None]] = asyncio.sleep
     # The simulated world of the operation (a `sim.World`), for skills that move it.
     world: Any = None
+    # The call's name, stable across restarts of the executive (`executive/<operation>/<call>`):
+    # remote skills name their server-side operation after it (wire contract §8.6).
+    call_name: str = ""
 
     async def sleep(self, seconds: float) -> None:
         """Wait `seconds`, or raise SkillCanceled as soon as cancellation is requested."""
@@ -88,6 +91,9 @@ class Skill(ABC):
     # Whether the skill acts on the simulated world (`SkillContext.world`): the executive then
     # prepares the world when a run starts and checkpoints it after each call.
     uses_world: ClassVar[bool] = False
+    # Whether the skill stops on `SkillContext.cancel_requested` (skill servers advertise this as
+    # `ExecutionOptions.supports_cancellation`; without it CancelOperation is UNIMPLEMENTED).
+    supports_cancellation: ClassVar[bool] = True
 
     @abstractmethod
     async def execute(self, parameters: Message | None, context: SkillContext) -> Message | None:

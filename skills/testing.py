@@ -20,6 +20,7 @@ class StubbornSkill(Skill):
     description = "Waits the given duration (default 1 h) and ignores cancel requests."
     parameter_type = duration_pb2.Duration
     safely_repeatable = False
+    supports_cancellation = False
 
     async def execute(self, parameters: Message | None, context: SkillContext) -> None:
         assert isinstance(parameters, duration_pb2.Duration)

@@ -6,9 +6,10 @@ import argparse
 import asyncio
 from pathlib import Path
 
-from executive.cli._common import DEFAULT_DB, DEFAULT_LISTEN
+from executive.cli._common import DEFAULT_DB, DEFAULT_LISTEN, errors
 from executive.recovery import RecoveryPolicy
 from executive.runtime import ServeConfig, serve
+from skills.plugins import PluginError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -49,6 +50,19 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="write the log's head (seq and hash) here after every commit; on start the log "
         "must still contain it (a cut-off tail is refused)",
     )
+    p.add_argument(
+        "--skills",
+        action="append",
+        default=[],
+        metavar="MODULE:ATTRIBUTE",
+        help="also offer these skills: a Skill class, an instance or a factory returning "
+        "several (repeatable; installed packages' `executive.skills` entry points load anyway)",
+    )
+    p.add_argument(
+        "--no-plugins",
+        action="store_true",
+        help="ignore the installed packages' `executive.skills` entry points",
+    )
     p.set_defaults(handler=cmd_serve)
 
 
@@ -64,6 +78,12 @@ def cmd_serve(args: argparse.Namespace) -> int:
         meshcat=args.meshcat,
         verify_on_start=not args.no_verify,
         head_file=args.head_file,
+        skills=tuple(args.skills),
+        plugins=not args.no_plugins,
     )
-    asyncio.run(serve(config))
+    try:
+        asyncio.run(serve(config))
+    except PluginError as exc:
+        errors.print(f"[red]skills[/]: {exc}")
+        return 4
     return 0
