@@ -84,6 +84,9 @@ class Skill(ABC):
 
     id: ClassVar[str]
     description: ClassVar[str] = ""
+    # What a skill server reports in GetSkillInfo (wire contract §8.8); semver, 0.0.0 if unset.
+    version: ClassVar[str] = ""
+    display_name: ClassVar[str] = ""
     parameter_type: ClassVar[type[Message] | None] = None
     return_type: ClassVar[type[Message] | None] = None
     # Whether running the skill again after an interruption is safe (at-least-once recovery).

@@ -5,10 +5,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from executive_pb.executive.v1 import skill_catalog_pb2
-from google.protobuf import descriptor_pb2
 from google.protobuf.descriptor import FileDescriptor
 
 from skills.base import Skill
+from skills.protocol import file_set
 
 
 class UnknownSkillError(KeyError):
@@ -70,27 +70,8 @@ class SkillRegistry:
             skill.parameter_type.DESCRIPTOR.full_name if skill.parameter_type else ""
         )
         desc.return_type = skill.return_type.DESCRIPTOR.full_name if skill.return_type else ""
-        desc.descriptors.CopyFrom(_file_set(files))
+        desc.descriptors.CopyFrom(file_set(files))
         return desc
 
     def catalog(self) -> list[skill_catalog_pb2.SkillDescription]:
         return [self.describe(skill_id) for skill_id in self.ids()]
-
-
-def _file_set(files: Iterable[FileDescriptor]) -> descriptor_pb2.FileDescriptorSet:
-    """The files and everything they import, dependencies first."""
-    out = descriptor_pb2.FileDescriptorSet()
-    seen: set[str] = set()
-
-    def add(fd: FileDescriptor) -> None:
-        if fd.name in seen:
-            return
-        seen.add(fd.name)
-        for dep in fd.dependencies:
-            add(dep)
-        proto = out.file.add()
-        fd.CopyToProto(proto)
-
-    for fd in files:
-        add(fd)
-    return out

@@ -25,6 +25,7 @@ from executive.cli import (
     run,
     runs,
     serve,
+    skill_server,
     verify,
     world,
 )
@@ -32,6 +33,7 @@ from executive.cli._common import errors
 
 COMMANDS: list[ModuleType] = [
     serve,
+    skill_server,
     run,
     ops,
     controls,
