@@ -9,7 +9,7 @@ import logging
 import signal
 import threading
 from collections.abc import Callable, Coroutine
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
@@ -23,6 +23,7 @@ from executive.service.errors import wait_for_unfinished
 from executive.service.server import build_server
 from skills import SkillRegistry, builtin_skills
 from skills.plugins import register_plugins
+from skills.remote import RemoteSkill, register_skill_servers
 
 if TYPE_CHECKING:
     from executive.world import WorldHost
@@ -49,6 +50,8 @@ class ServeConfig:
     # packages' entry points (group `executive.skills`) are loaded too.
     skills: tuple[str, ...] = ()
     plugins: bool = True
+    # Skill servers (HOST:PORT) whose skills are offered too, asked once at start (§8.8).
+    skill_servers: tuple[str, ...] = ()
 
 
 def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
@@ -89,6 +92,7 @@ class RunningExecutive:
     port: int
     address: str
     health: health.aio.HealthServicer
+    remote: list[RemoteSkill] = field(default_factory=list)  # their channels close last
 
     async def begin_stop(self) -> None:
         """Report NOT_SERVING and end every followed event stream, new ones at once.
@@ -109,6 +113,8 @@ class RunningExecutive:
                 await wait_for_unfinished()
         await self.app.close()
         await self.app.store.close()
+        for skill in self.remote:
+            await skill.close()
 
 
 async def start_executive(
@@ -135,11 +141,13 @@ async def start_executive(
                 f"the event log {config.db} fails verification at seq {report.first_bad_seq} "
                 f"({report.problem}): {report.detail}; refusing to serve from it"
             )
+    remote: list[RemoteSkill] = []
     try:
         world = _world_host(config)
         if skills is None:
             skills = default_skills(test_skills=config.test_skills, world=world)
             register_plugins(skills, config.skills, installed=config.plugins)
+        remote = await register_skill_servers(skills, config.skill_servers)
         app = Executive(
             store,
             skills,
@@ -158,9 +166,11 @@ async def start_executive(
         await server.start()
     except BaseException:
         await store.close()
+        for skill in remote:
+            await skill.close()
         raise
     host = config.listen.rsplit(":", 1)[0]
-    return RunningExecutive(app, server, port, f"{host}:{port}", health_servicer)
+    return RunningExecutive(app, server, port, f"{host}:{port}", health_servicer, remote)
 
 
 async def serve(config: ServeConfig) -> None:

@@ -10,6 +10,7 @@ from executive.cli._common import DEFAULT_DB, DEFAULT_LISTEN, errors
 from executive.recovery import RecoveryPolicy
 from executive.runtime import ServeConfig, serve
 from skills.plugins import PluginError
+from skills.remote import SkillServerError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -63,6 +64,19 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="ignore the installed packages' `executive.skills` entry points",
     )
+    p.add_argument(
+        "--skill-server",
+        action="append",
+        default=[],
+        metavar="HOST:PORT",
+        help="also offer the skill this skill server serves (Intrinsic's skill protocol; "
+        "repeatable)",
+    )
+    p.add_argument(
+        "--skill-servers-file",
+        type=Path,
+        help="a file of skill servers, one HOST:PORT a line (# starts a comment)",
+    )
     p.set_defaults(handler=cmd_serve)
 
 
@@ -80,10 +94,18 @@ def cmd_serve(args: argparse.Namespace) -> int:
         head_file=args.head_file,
         skills=tuple(args.skills),
         plugins=not args.no_plugins,
+        skill_servers=tuple(args.skill_server) + _servers_in(args.skill_servers_file),
     )
     try:
         asyncio.run(serve(config))
-    except PluginError as exc:
+    except (PluginError, SkillServerError) as exc:
         errors.print(f"[red]skills[/]: {exc}")
         return 4
     return 0
+
+
+def _servers_in(path: Path | None) -> tuple[str, ...]:
+    if path is None:
+        return ()
+    lines = (line.split("#", 1)[0].strip() for line in path.read_text().splitlines())
+    return tuple(line for line in lines if line)

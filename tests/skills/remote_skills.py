@@ -12,7 +12,13 @@ import asyncio
 import os
 from pathlib import Path
 
-from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+from google.protobuf import (
+    descriptor_pb2,
+    descriptor_pool,
+    duration_pb2,
+    message_factory,
+    wrappers_pb2,
+)
 from google.protobuf.message import Message
 
 from skills import Skill, SkillCanceled, SkillContext, SkillError, skill_status
@@ -35,6 +41,10 @@ def _types() -> tuple[type[Message], type[Message]]:
     result.field.add(name="count", number=1, type=F.TYPE_INT32, label=F.LABEL_OPTIONAL)
     result.field.add(name="tag", number=2, type=F.TYPE_STRING, label=F.LABEL_OPTIONAL)
     pool = descriptor_pool.DescriptorPool()
+    for known in (duration_pb2.DESCRIPTOR, wrappers_pb2.DESCRIPTOR):  # for trees' other tasks
+        proto = descriptor_pb2.FileDescriptorProto()
+        known.CopyToProto(proto)
+        pool.Add(proto)
     pool.Add(file)
     return (
         message_factory.GetMessageClass(pool.FindMessageTypeByName("tests.remote.CountParams")),
