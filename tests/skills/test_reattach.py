@@ -1,0 +1,257 @@
+"""Exactly-once re-attach (wire contract §8.6) against a real skill server: what `RemoteSkill`
+gives recovery (`reattach`, `follow`, `result_of`), StartExecute's ALREADY_EXISTS as re-attach,
+and an executive killed with SIGKILL mid-call whose calls each run once on the server."""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import AsyncIterator, Iterator
+from pathlib import Path
+
+import grpc
+import pytest
+from executive_pb.executive.v1 import events_pb2 as ev
+from executive_pb.intrinsic.executive.behavior_tree_pb2 import BehaviorTree
+from executive_pb.intrinsic.skills import skill_service_pb2, skill_service_pb2_grpc
+from google.longrunning import operations_pb2
+from google.protobuf import text_format
+from google.protobuf.message import Message
+
+from executive.client import ExecutiveClient, metadata_of
+from executive.history import read_operation_events
+from skills import SkillCanceled, SkillContext, SkillError
+from skills.protocol import call_name
+from skills.remote import COMPONENT, CallState, RemoteSkill, connect
+from tests.skills.remote_skills import POOL, CountParams, CountResult
+from tests.skills.servers import COUNTING, ROOT, SkillServerProcess
+from tests.skills.test_remote_skills import RemoteCell, calls, counting, until
+from tests.trees import loop, op_state, par, seq
+
+UNAVAILABLE = grpc.StatusCode.UNAVAILABLE.value[0]
+
+
+@pytest.fixture
+def server(tmp_path: Path) -> Iterator[SkillServerProcess]:
+    process = SkillServerProcess(COUNTING, tmp_path)
+    yield process
+    process.stop()
+
+
+@pytest.fixture
+async def skill(server: SkillServerProcess) -> AsyncIterator[RemoteSkill]:
+    remote = await connect(server.address)
+    yield remote
+    await remote.close()
+
+
+def context(name: str) -> SkillContext:
+    return SkillContext(call_id="call-1", skill_id="tests.remote.counting", call_name=name)
+
+
+def _count(result: Message | None) -> CountResult:
+    """A result of the type the executive built from the server's descriptors, as ours."""
+    assert result is not None and result.DESCRIPTOR.full_name == "tests.remote.CountResult"
+    assert type(result) is not CountResult  # built from descriptors, not imported
+    return CountResult.FromString(result.SerializeToString())
+
+
+def start_elsewhere(server: SkillServerProcess, name: str, **params: object) -> None:
+    """StartExecute from another client: an executive that died before recording the answer."""
+    request = skill_service_pb2.ExecuteRequest(world_id="world")
+    request.instance.instance_name = name
+    request.instance.id_version = "tests.remote.counting"
+    request.parameters.Pack(CountParams(**params))
+    with grpc.insecure_channel(server.address) as channel:
+        skill_service_pb2_grpc.ExecutorStub(channel).StartExecute(request, timeout=10)
+
+
+async def test_a_running_call_is_followed_not_started_again(
+    skill: RemoteSkill, server: SkillServerProcess
+) -> None:
+    name = call_name("op", "call-1")
+    start_elsewhere(server, name, tag="once", sleep_ms=500)
+    found = await skill.reattach(name)
+    assert found.state is CallState.RUNNING and found.operation is not None
+    result = await skill.follow(name, context(name), found.operation)
+    assert (_count(result).count, _count(result).tag) == (1, "once")
+    assert server.calls() == [f"{name} once"]
+
+
+async def test_a_finished_call_gives_its_result_or_its_error(
+    skill: RemoteSkill, server: SkillServerProcess
+) -> None:
+    ok, bad = call_name("op", "call-1"), call_name("op", "call-2")
+    start_elsewhere(server, ok, tag="done")
+    start_elsewhere(server, bad, fail_title="gripper jammed")
+    assert _count(skill.result_of(await _finished(skill, ok))).tag == "done"
+    failed = await _finished(skill, bad)
+    with pytest.raises(SkillError) as err:
+        skill.result_of(failed)
+    assert err.value.status.title == "gripper jammed"
+    assert err.value.status.status_code.component == "tests.remote.counting"
+    assert len(server.calls()) == 2  # asking ran nothing
+
+
+async def _finished(skill: RemoteSkill, name: str) -> operations_pb2.Operation:
+    """The call's operation once `reattach` reports it finished."""
+    deadline = time.monotonic() + 10
+    while True:
+        found = await skill.reattach(name)
+        if found.state is CallState.FINISHED:
+            assert found.operation is not None and found.operation.done
+            return found.operation
+        assert found.state is CallState.RUNNING and time.monotonic() < deadline
+        await asyncio.sleep(0.05)
+
+
+async def test_a_cancelled_call_reads_as_canceled(
+    skill: RemoteSkill, server: SkillServerProcess
+) -> None:
+    name = call_name("op", "call-1")
+    start_elsewhere(server, name, sleep_ms=60_000)
+    until(lambda: len(server.calls()) == 1)
+    ctx = context(name)
+    ctx.cancel_requested.set()  # the cancel was requested before the restart
+    with pytest.raises(SkillCanceled):
+        await skill.follow(name, ctx)
+    assert server.cancelled() == [name]
+    found = await skill.reattach(name)
+    with pytest.raises(SkillCanceled):
+        skill.result_of(found.operation)  # type: ignore[arg-type]
+
+
+async def test_an_unknown_call_is_reported_unknown_then_runs_once_under_the_same_name(
+    skill: RemoteSkill, server: SkillServerProcess
+) -> None:
+    name = call_name("op", "call-7")
+    assert (await skill.reattach(name)).state is CallState.UNKNOWN
+    result = await skill.execute(CountParams(tag="late"), context(name))
+    assert _count(result).count == 1
+    # Executed again (a retry at least once): ALREADY_EXISTS re-attaches, no second run.
+    again = await skill.execute(CountParams(tag="late"), context(name))
+    assert again == result
+    assert server.calls() == [f"{name} late"]
+
+
+async def test_start_execute_answering_already_exists_re_attaches(
+    skill: RemoteSkill, server: SkillServerProcess
+) -> None:
+    name = call_name("op", "call-3")
+    start_elsewhere(server, name, tag="first", sleep_ms=300)
+    result = await skill.execute(CountParams(tag="second"), context(name))
+    assert _count(result).tag == "first"  # the first one's result
+    assert server.calls() == [f"{name} first"]
+
+
+async def test_a_genuine_invalid_argument_is_not_taken_for_a_kept_call(
+    skill: RemoteSkill, server: SkillServerProcess
+) -> None:
+    with pytest.raises(SkillError) as err:
+        await skill.start("", CountParams(), context(""))
+    assert err.value.status.status_code.code == grpc.StatusCode.INVALID_ARGUMENT.value[0]
+    assert server.calls() == []
+
+
+async def test_an_unreachable_server_during_reattach_raises_naming_it(
+    skill: RemoteSkill, server: SkillServerProcess
+) -> None:
+    server.kill()
+    with pytest.raises(SkillError) as err:
+        await skill.reattach(call_name("op", "call-1"))
+    status = err.value.status
+    assert status.status_code.component == COMPONENT and status.status_code.code == UNAVAILABLE
+    assert server.address in status.title
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="call names repeat after ResetOperation (call ids restart at call-1): the name must "
+    "come from the seq of the call's SkillCallStarted (§8.6), which only the run loop knows",
+)
+def test_a_reset_run_calls_the_skill_again(tmp_path: Path, server: SkillServerProcess) -> None:
+    cell = RemoteCell(tmp_path / "executive.db", server)
+    try:
+        name = cell.start("root " + counting("a"))
+        assert op_state(cell.client.wait_stopped(name, timeout=30)) == "SUCCEEDED"
+        cell.client.reset(name)
+        cell.client.start(name)
+        assert op_state(cell.client.wait_stopped(name, timeout=30)) == "SUCCEEDED"
+        assert len(server.calls()) == 2
+    finally:
+        cell.close()
+
+
+# -- the executive killed with SIGKILL mid-call ----------------------------------------------
+
+
+class ExecutiveProcess:
+    """`executive serve` with a skill server, resuming interrupted runs on start."""
+
+    def __init__(self, db: Path, skill_server: str) -> None:
+        self.db = db
+        self.skill_server = skill_server
+        self.proc: subprocess.Popen[str] | None = None
+
+    def start(self) -> str:
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "executive.cli", "serve", "--db", str(self.db),
+             "--listen", "127.0.0.1:0", "--no-sim", "--on-recovery", "resume",
+             "--skill-server", self.skill_server],
+            cwd=self.db.parent, env=dict(os.environ, PYTHONPATH=str(ROOT)),
+            stdout=subprocess.PIPE, text=True,
+        )  # fmt: skip
+        line = self.proc.stdout.readline()  # type: ignore[union-attr]
+        match = re.search(r"serving on (\S+)", line)
+        assert match, line
+        return match.group(1)
+
+    def kill(self) -> None:
+        assert self.proc is not None
+        os.kill(self.proc.pid, signal.SIGKILL)
+        self.proc.wait(timeout=20)
+        self.proc.stdout.close()  # type: ignore[union-attr]
+
+    def stop(self) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.terminate()
+            self.proc.wait(timeout=20)
+            self.proc.stdout.close()  # type: ignore[union-attr]
+
+
+TREE = "root " + seq(
+    loop(counting("loop", sleep_ms=300), max_times=3),
+    par(counting("p1", sleep_ms=400), counting("p2", sleep_ms=400)),
+)
+CALLS_IN_TREE = 5
+
+
+@pytest.mark.parametrize("kill_after", [1, 3, 4, 5])
+def test_sigkill_mid_call_then_restart_runs_every_remote_call_exactly_once(
+    tmp_path: Path, server: SkillServerProcess, kill_after: int
+) -> None:
+    executive = ExecutiveProcess(tmp_path / "executive.db", server.address)
+    address = executive.start()
+    try:
+        with ExecutiveClient(address) as client:
+            op = client.create(text_format.Parse(TREE, BehaviorTree(), descriptor_pool=POOL))
+            client.start(op.name)
+            until(lambda: len(server.calls()) >= kill_after)
+        executive.kill()  # while the kill_after-th call runs on the server
+        with ExecutiveClient(executive.start()) as client:
+            done = client.wait_for(op.name, lambda o: o.done, timeout=60)
+        assert metadata_of(done).operation_state == metadata_of(done).SUCCEEDED, done
+    finally:
+        executive.stop()
+    recorded = calls(read_operation_events(executive.db, op.name))
+    assert len(recorded) == CALLS_IN_TREE
+    assert all(f is not None and f.outcome == ev.SkillCallFinished.OUTCOME_SUCCEEDED
+               for _, f in recorded)  # fmt: skip
+    names = sorted(f"executive/{op.name}/{s.call_id}" for s, _ in recorded)
+    # The server's own count: each call of the tree ran once, the interrupted one included.
+    assert sorted(line.split()[0] for line in server.calls()) == names
