@@ -260,6 +260,20 @@ class RemoteSkill(Skill):
         state = CallState.FINISHED if operation.done else CallState.RUNNING
         return Reattachment(name, state, operation)
 
+    async def complete(
+        self, found: Reattachment, parameters: Message | None, context: SkillContext
+    ) -> Message | None:
+        """Carry on from what `reattach` found, as §8.6 says: finished → its result or error;
+        running → follow it; unknown → StartExecute again under the same name (at least once:
+        a first StartExecute still on its way shows up as ALREADY_EXISTS and is followed)."""
+        if found.state is CallState.FINISHED:
+            assert found.operation is not None
+            return self.result_of(found.operation)
+        if found.state is CallState.RUNNING:
+            return await self.follow(found.call_name, context, found.operation)
+        operation = await self.start(found.call_name, parameters, context)
+        return await self.follow(found.call_name, context, operation)
+
     async def follow(
         self,
         name: str,

@@ -169,6 +169,29 @@ async def test_an_unreachable_server_during_reattach_raises_naming_it(
     assert server.address in status.title
 
 
+async def test_complete_carries_on_from_each_state(
+    skill: RemoteSkill, server: SkillServerProcess
+) -> None:
+    running, finished, unknown = (call_name("op", f"call-{n}") for n in (1, 2, 3))
+    start_elsewhere(server, running, tag="running", sleep_ms=400)
+    start_elsewhere(server, finished, tag="finished")
+    await _finished(skill, finished)
+    found = {name: await skill.reattach(name) for name in (running, finished, unknown)}
+    assert [f.state for f in found.values()] == [
+        CallState.RUNNING,
+        CallState.FINISHED,
+        CallState.UNKNOWN,
+    ]
+    tags = [
+        _count(await skill.complete(f, CountParams(tag="again"), context(name))).tag
+        for name, f in found.items()
+    ]
+    assert tags == ["running", "finished", "again"]
+    assert sorted(server.calls()) == sorted(
+        [f"{running} running", f"{finished} finished", f"{unknown} again"]
+    )
+
+
 @pytest.mark.xfail(
     strict=True,
     reason="call names repeat after ResetOperation (call ids restart at call-1): the name must "
