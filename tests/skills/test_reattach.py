@@ -1,17 +1,15 @@
 """Exactly-once re-attach (wire contract §8.6) against a real skill server: what `RemoteSkill`
 gives recovery (`reattach`, `follow`, `result_of`), StartExecute's ALREADY_EXISTS as re-attach,
-and an executive killed with SIGKILL mid-call whose calls each run once on the server."""
+and an executive killed with SIGKILL mid-call (at set and at seeded random moments;
+REMOTE_CRASH_ROUNDS=20 CRASH_SEED=7 for more) whose calls each run once on the server."""
 
 from __future__ import annotations
 
 import asyncio
 import os
-import re
-import signal
-import subprocess
-import sys
+import random
 import time
-from collections.abc import AsyncIterator, Iterator
+from collections.abc import AsyncIterator, Callable, Iterator
 from pathlib import Path
 
 import grpc
@@ -28,8 +26,9 @@ from executive.history import read_operation_events
 from skills import SkillCanceled, SkillContext, SkillError
 from skills.protocol import call_name
 from skills.remote import COMPONENT, CallState, RemoteSkill, connect
+from tests.crash.harness import Server
 from tests.skills.remote_skills import POOL, CountParams, CountResult
-from tests.skills.servers import COUNTING, ROOT, SkillServerProcess
+from tests.skills.servers import COUNTING, SkillServerProcess
 from tests.skills.test_remote_skills import RemoteCell, calls, counting, until
 from tests.trees import loop, op_state, par, seq
 
@@ -212,69 +211,60 @@ def test_a_reset_run_calls_the_skill_again(tmp_path: Path, server: SkillServerPr
 
 # -- the executive killed with SIGKILL mid-call ----------------------------------------------
 
-
-class ExecutiveProcess:
-    """`executive serve` with a skill server, resuming interrupted runs on start."""
-
-    def __init__(self, db: Path, skill_server: str) -> None:
-        self.db = db
-        self.skill_server = skill_server
-        self.proc: subprocess.Popen[str] | None = None
-
-    def start(self) -> str:
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", "executive.cli", "serve", "--db", str(self.db),
-             "--listen", "127.0.0.1:0", "--no-sim", "--on-recovery", "resume",
-             "--skill-server", self.skill_server],
-            cwd=self.db.parent, env=dict(os.environ, PYTHONPATH=str(ROOT)),
-            stdout=subprocess.PIPE, text=True,
-        )  # fmt: skip
-        line = self.proc.stdout.readline()  # type: ignore[union-attr]
-        match = re.search(r"serving on (\S+)", line)
-        assert match, line
-        return match.group(1)
-
-    def kill(self) -> None:
-        assert self.proc is not None
-        os.kill(self.proc.pid, signal.SIGKILL)
-        self.proc.wait(timeout=20)
-        self.proc.stdout.close()  # type: ignore[union-attr]
-
-    def stop(self) -> None:
-        if self.proc is not None and self.proc.poll() is None:
-            self.proc.terminate()
-            self.proc.wait(timeout=20)
-            self.proc.stdout.close()  # type: ignore[union-attr]
-
-
 TREE = "root " + seq(
     loop(counting("loop", sleep_ms=300), max_times=3),
     par(counting("p1", sleep_ms=400), counting("p2", sleep_ms=400)),
 )
 CALLS_IN_TREE = 5
+ROUNDS = int(os.environ.get("REMOTE_CRASH_ROUNDS", "4"))
+SEED = int(os.environ.get("CRASH_SEED", "12"))
 
 
-@pytest.mark.parametrize("kill_after", [1, 3, 4, 5])
-def test_sigkill_mid_call_then_restart_runs_every_remote_call_exactly_once(
-    tmp_path: Path, server: SkillServerProcess, kill_after: int
-) -> None:
-    executive = ExecutiveProcess(tmp_path / "executive.db", server.address)
-    address = executive.start()
-    try:
-        with ExecutiveClient(address) as client:
-            op = client.create(text_format.Parse(TREE, BehaviorTree(), descriptor_pool=POOL))
-            client.start(op.name)
-            until(lambda: len(server.calls()) >= kill_after)
-        executive.kill()  # while the kill_after-th call runs on the server
-        with ExecutiveClient(executive.start()) as client:
-            done = client.wait_for(op.name, lambda o: o.done, timeout=60)
-        assert metadata_of(done).operation_state == metadata_of(done).SUCCEEDED, done
-    finally:
-        executive.stop()
+def _executive(tmp_path: Path, server: SkillServerProcess) -> Server:
+    """`executive serve` (the crash harness's), resuming interrupted runs when it starts."""
+    return Server(
+        tmp_path / "executive.db",
+        max_operations=ROUNDS + 1,
+        args=["--no-sim", "--on-recovery", "resume", "--skill-server", server.address],
+    )
+
+
+def _round(executive: Server, server: SkillServerProcess, kill: Callable[[], None]) -> None:
+    """One run of TREE, the executive SIGKILLed when `kill` returns, restarted, run to its end:
+    the server ran each call of the run exactly once."""
+    before = len(server.calls())
+    with ExecutiveClient(executive.start()) as client:
+        op = client.create(text_format.Parse(TREE, BehaviorTree(), descriptor_pool=POOL))
+        client.start(op.name)
+        kill()
+    executive.kill()
+    with ExecutiveClient(executive.start()) as client:
+        done = client.wait_for(op.name, lambda o: o.done, timeout=60)
+    executive.stop()
+    assert metadata_of(done).operation_state == metadata_of(done).SUCCEEDED, done
     recorded = calls(read_operation_events(executive.db, op.name))
     assert len(recorded) == CALLS_IN_TREE
     assert all(f is not None and f.outcome == ev.SkillCallFinished.OUTCOME_SUCCEEDED
                for _, f in recorded)  # fmt: skip
     names = sorted(f"executive/{op.name}/{s.call_id}" for s, _ in recorded)
     # The server's own count: each call of the tree ran once, the interrupted one included.
-    assert sorted(line.split()[0] for line in server.calls()) == names
+    assert sorted(line.split()[0] for line in server.calls()[before:]) == names
+
+
+@pytest.mark.parametrize("kill_after", [1, 4])
+def test_sigkill_mid_call_then_restart_runs_every_remote_call_exactly_once(
+    tmp_path: Path, server: SkillServerProcess, kill_after: int
+) -> None:
+    """Killed while the kill_after-th call (in the loop; in the parallel) runs on the server."""
+    with _executive(tmp_path, server) as executive:
+        _round(executive, server, lambda: until(lambda: len(server.calls()) >= kill_after))
+
+
+def test_sigkill_at_random_moments_every_round_runs_each_call_once(
+    tmp_path: Path, server: SkillServerProcess
+) -> None:
+    chance = random.Random(SEED)
+    with _executive(tmp_path, server) as executive:
+        for _ in range(ROUNDS):
+            moment = chance.uniform(0.0, 1.8)  # the tree takes about 1.5 s
+            _round(executive, server, lambda moment=moment: time.sleep(moment))
