@@ -20,14 +20,23 @@ from executive_pb.intrinsic.skills import skill_service_pb2, skill_service_pb2_g
 from google.longrunning import operations_pb2
 from google.protobuf import text_format
 from google.protobuf.message import Message
+from google.rpc import code_pb2
 
 from executive.client import ExecutiveClient, metadata_of
 from executive.history import read_operation_events
+from executive.skill_server.servicer import SkillService, _Abort
 from skills import SkillCanceled, SkillContext, SkillError
 from skills.protocol import call_name
 from skills.remote import COMPONENT, CallState, RemoteSkill, connect
 from tests.crash.harness import Server
-from tests.skills.remote_skills import POOL, CountParams, CountResult
+from tests.skills.remote_skills import (
+    CANCEL_FILE,
+    COUNT_FILE,
+    POOL,
+    CountingSkill,
+    CountParams,
+    CountResult,
+)
 from tests.skills.servers import COUNTING, SkillServerProcess
 from tests.skills.test_remote_skills import RemoteCell, calls, counting, until
 from tests.trees import loop, op_state, par, seq
@@ -268,3 +277,37 @@ def test_sigkill_at_random_moments_every_round_runs_each_call_once(
         for _ in range(ROUNDS):
             moment = chance.uniform(0.0, 1.8)  # the tree takes about 1.5 s
             _round(executive, server, lambda moment=moment: time.sleep(moment))
+
+
+class _CppStyleService(SkillService):
+    """Our server answering a kept name as the SDK's C++ server does (§8.1): INVALID_ARGUMENT."""
+
+    def _start(self, request, step):  # type: ignore[no-untyped-def]
+        if self.table.get(request.instance.instance_name) is not None:
+            raise _Abort(code_pb2.INVALID_ARGUMENT, "an operation with that name exists")
+        return super()._start(request, step)
+
+
+async def test_invalid_argument_for_a_kept_name_re_attaches_as_with_a_cpp_server(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv(COUNT_FILE, str(tmp_path / "count.txt"))
+    monkeypatch.setenv(CANCEL_FILE, str(tmp_path / "cancel.txt"))
+    server = grpc.aio.server()
+    service = _CppStyleService(CountingSkill())
+    skill_service_pb2_grpc.add_ExecutorServicer_to_server(service, server)
+    skill_service_pb2_grpc.add_SkillInformationServicer_to_server(service, server)
+    port = server.add_insecure_port("127.0.0.1:0")
+    await server.start()
+    try:
+        skill = await connect(f"127.0.0.1:{port}")
+        try:
+            name = call_name("op", "call-1")
+            first = await skill.execute(CountParams(tag="one"), context(name))
+            again = await skill.execute(CountParams(tag="two"), context(name))
+            assert _count(again) == _count(first) and _count(first).tag == "one"
+            assert (tmp_path / "count.txt").read_text().splitlines() == [f"{name} one"]
+        finally:
+            await skill.close()
+    finally:
+        await server.stop(0)

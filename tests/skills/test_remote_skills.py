@@ -296,3 +296,24 @@ def test_serve_takes_skill_servers_from_a_file_and_refuses_a_dead_one(
     assert refused.returncode == 4, out + err
     err = " ".join(err.split())
     assert f"skill server {server.address}" in err and "UNAVAILABLE" in err
+
+
+def test_two_servers_offering_one_skill_id_stop_start_up(
+    tmp_path: Path, server: SkillServerProcess
+) -> None:
+    (tmp_path / "twin").mkdir()
+    twin = SkillServerProcess(COUNTING, tmp_path / "twin")
+    try:
+        config = ServeConfig(
+            db=tmp_path / "e.db",
+            listen="127.0.0.1:0",
+            sim=False,
+            skill_servers=(server.address, twin.address),
+        )
+        embedded = EmbeddedExecutive(config)
+        with pytest.raises(SkillServerError) as err:
+            embedded.start()
+        embedded.stop()
+        assert twin.address in str(err.value) and "already registered" in str(err.value)
+    finally:
+        twin.stop()
