@@ -83,7 +83,7 @@ async def test_a_running_call_is_followed_not_started_again(
     skill: RemoteSkill, server: SkillServerProcess
 ) -> None:
     name = call_name("op", "call-1")
-    start_elsewhere(server, name, tag="once", sleep_ms=500)
+    start_elsewhere(server, name, tag="once", sleep_ms=2000)
     found = await skill.reattach(name)
     assert found.state is CallState.RUNNING and found.operation is not None
     result = await skill.follow(name, context(name), found.operation)
@@ -181,7 +181,7 @@ async def test_complete_carries_on_from_each_state(
     skill: RemoteSkill, server: SkillServerProcess
 ) -> None:
     running, finished, unknown = (call_name("op", f"call-{n}") for n in (1, 2, 3))
-    start_elsewhere(server, running, tag="running", sleep_ms=400)
+    start_elsewhere(server, running, tag="running", sleep_ms=2000)
     start_elsewhere(server, finished, tag="finished")
     await _finished(skill, finished)
     found = {name: await skill.reattach(name) for name in (running, finished, unknown)}

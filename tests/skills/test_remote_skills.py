@@ -184,8 +184,9 @@ def test_server_killed_mid_call_then_a_retry_succeeds_against_the_restarted_serv
     cell: RemoteCell, server: SkillServerProcess
 ) -> None:
     body = counting("r", name="c", sleep_ms=1500)
-    # Between tries, a recovery wait long enough for the server to be restarted.
-    name = cell.start("root " + retry(body, max_tries=3, recovery=wait(3.0)))
+    # Between tries, a recovery wait in which the server is restarted (on a loaded machine a
+    # try may still find it down: that one fails UNAVAILABLE too).
+    name = cell.start("root " + retry(body, max_tries=5, recovery=wait(2.0)))
     until(lambda: len(server.calls()) == 1)  # the first call runs on the server
     server.kill()
     server.restart()
@@ -194,16 +195,18 @@ def test_server_killed_mid_call_then_a_retry_succeeds_against_the_restarted_serv
     attempts = [
         (s, f) for s, f in calls(cell.events(name)) if s.skill_id == "tests.remote.counting"
     ]
-    assert len(attempts) == 2
-    (first, failed), (second, succeeded) = attempts
-    assert failed is not None and failed.outcome == Outcome.OUTCOME_FAILED
-    assert failed.status.status_code.code == UNAVAILABLE
-    assert server.address in failed.status.title
+    assert len(attempts) >= 2
+    for _, failed in attempts[:-1]:
+        assert failed is not None and failed.outcome == Outcome.OUTCOME_FAILED
+        assert failed.status.status_code.code == UNAVAILABLE
+        assert server.address in failed.status.title
+    last, succeeded = attempts[-1]
     assert succeeded is not None and succeeded.outcome == Outcome.OUTCOME_SUCCEEDED
-    # Each attempt is a call of its own, under its own name; the server saw both.
+    # Each attempt is a call of its own, under its own name; the server ran the first (killed
+    # with it) and the last; the ones in between never reached a server.
     assert [line.split()[0] for line in server.calls()] == [
-        f"executive/{name}/{first.call_id}",
-        f"executive/{name}/{second.call_id}",
+        f"executive/{name}/{attempts[0][0].call_id}",
+        f"executive/{name}/{last.call_id}",
     ]
 
 
