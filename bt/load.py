@@ -13,9 +13,13 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Protocol
 
+from google.protobuf.descriptor_pool import DescriptorPool
+from google.protobuf.message import DecodeError
+
 from bt.cel import CelError, compile_expression
 from bt.model import BehaviorTree, Condition, Node, node_kind, own_conditions, slot_children
 from bt.paths import PathError, parse_path
+from bt.values import UnresolvableTypeError, duration_problem, unpack
 
 TREE_ID_PATTERN = re.compile(r"[a-zA-Z0-9][a-zA-Z0-9_-]*")
 MAX_NODES = 10_000
@@ -28,6 +32,10 @@ class SkillSignatures(Protocol):
 
     def parameter_type(self, skill_id: str) -> str | None:
         """The full name of the skill's parameter message, "" for none, None if unknown."""
+
+    def parameter_pool(self, skill_id: str) -> DescriptorPool | None:
+        """The descriptor pool of the skill's parameter message (a remote skill's types live in
+        a pool of their own, §8.8); None for the default pool."""
 
 
 class TreeValidationError(ValueError):
@@ -210,6 +218,20 @@ class _Loader:
             expected = wanted or "no parameters"
             raise self._error(
                 f"skill {call.skill_id!r} takes {expected}, the parameters are {given}",
+                tree_id,
+                node,
+            )
+        if given:
+            try:
+                unpack(call.parameters, pool=self.skills.parameter_pool(call.skill_id))
+            except (UnresolvableTypeError, DecodeError) as exc:
+                raise self._error(
+                    f"parameters: do not parse as {given}: {exc}", tree_id, node
+                ) from exc
+        timeout = call.skill_execution_options.execute_timeout
+        if problem := duration_problem(timeout):  # unset is 0 s: valid
+            raise self._error(
+                f"skill_execution_options.execute_timeout: not a valid Duration: {problem}",
                 tree_id,
                 node,
             )

@@ -14,6 +14,7 @@ from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from executive_pb.executive.v1 import audit_pb2
 from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import (
     behavior_tree_pb2,
@@ -25,8 +26,9 @@ from google.protobuf.message import Message
 
 from bt.load import TreeValidationError, load_tree
 from eventstore import ANY_VERSION, NO_STREAM, Recorder
-from executive import aggregate, codec
+from executive import aggregate, codec, timetravel
 from executive.aggregate import OperationState, fold, stream_name
+from executive.at_rest import at_rest_summary, record_at_rest
 from executive.errors import (
     ExecutiveError,
     InvalidRequestError,
@@ -35,9 +37,16 @@ from executive.errors import (
     PreconditionError,
 )
 from executive.lifecycle import TERMINAL
-from executive.operation import AT_REST_STREAM, Decide, Operation, at_rest_summary, record_at_rest
+from executive.operation import Decide, Operation
 from executive.recovery import RecoveryPolicy
 from executive.snapshots import SnapshotBook
+from executive.store_health import StoreHealth
+from executive.streams import (
+    AT_REST_STREAM,
+    CLOSED_STREAM,
+    EXECUTIVE_STREAM,
+    OPERATION_PREFIX,
+)
 from skills import SkillRegistry
 
 if TYPE_CHECKING:
@@ -46,12 +55,6 @@ if TYPE_CHECKING:
 S = run_metadata_pb2.RunMetadata.State
 Clock = Callable[[], timestamp_pb2.Timestamp]
 
-EXECUTIVE_STREAM = "executive"  # commands that concern no existing operation
-OPERATION_PREFIX = "operation-"
-# Deleted operations' streams: start-up skips them, so its cost follows the operations that
-# exist, not every event ever written. Written after the delete commits; a stream missing here
-# (crash in between) is read and found deleted, which is only slower.
-CLOSED_STREAM = "executive-closed"
 SCAN_THRESHOLD = 64  # more streams to read than this: one scan of the log instead of reads
 SCAN_PAGE = 10_000
 
@@ -113,6 +116,8 @@ class Executive:
         self._create_lock = asyncio.Lock()
         self._view_lock = asyncio.Lock()
         self.snapshots = SnapshotBook(store, clock)
+        # Whether the log can be written; commands are refused at once while it cannot.
+        self.health = StoreHealth(store, clock)
 
     # -- start-up ------------------------------------------------------------------------------
 
@@ -215,9 +220,9 @@ class Executive:
             lambda s, now: aggregate.decide_resume(s, request, now),
             SYSTEM.record("ResumeOperation", request),
         )
-        op.resume_interrupted_calls()
 
     async def close(self) -> None:
+        await self.health.close()
         await asyncio.gather(*(op.close() for op in self._operations.values()))
 
     def _operation(self, state: OperationState) -> Operation:
@@ -229,6 +234,7 @@ class Executive:
             "skills": self.skills,
             "clock": self._clock,
             "world": self.world,
+            "health": self.health,
         }
 
     # -- queries -------------------------------------------------------------------------------
@@ -270,10 +276,44 @@ class Executive:
 
     # -- commands ------------------------------------------------------------------------------
 
+    async def create_operation(
+        self, request: executive_service_pb2.CreateOperationRequest, actor: Actor
+    ) -> Operation:
+        """CreateOperation: a behavior tree, loaded and validated, as a new operation; a
+        request without one (a process asset) is refused, and recorded so."""
+        kind = request.WhichOneof("runnable_type")
+        if kind != "behavior_tree":
+            error = (
+                PreconditionError(
+                    "process_id: process assets are not supported by this "
+                    "executive; upload the behavior_tree instead"
+                )
+                if kind == "process_id"
+                else InvalidRequestError("runnable_type: set behavior_tree")
+            )
+            await self.record_rejection(actor.record("CreateOperation", request), error)
+            raise error
+        return await self.create(request.behavior_tree, actor, request)
+
+    async def fork(self, request: audit_pb2.ForkRunRequest, actor: Actor) -> Operation:
+        """ForkRun: a new SUSPENDED operation from a past run as it was after `request.seq`
+        (its history copied), refused and recorded so if that moment cannot be forked."""
+        record = actor.record("ForkRun", request)
+        try:
+            moment = await timetravel.moment(self.store, request.name, request.seq)
+            timetravel.check_forkable(moment)  # before the room check: say what is wrong first
+        except ExecutiveError as exc:
+            await self.record_rejection(record, exc)
+            raise
+        return await self.create_from(
+            lambda name, now: timetravel.fork_events(moment, name, now), record
+        )
+
     async def create(
         self, tree: behavior_tree_pb2.BehaviorTree, actor: Actor, request: Message
     ) -> Operation:
         record = actor.record("CreateOperation", request)
+        self.health.check()
         async with self._create_lock:
             try:
                 if len(self._operations) >= self.config.max_operations:
@@ -312,6 +352,7 @@ class Executive:
     ) -> Operation:
         """Run a command on the named operation (recording it either way)."""
         record = actor.record(command, request)
+        self.health.check()
         op = self._operations.get(name)
         if op is None:
             missing = OperationNotFoundError(name)

@@ -59,6 +59,8 @@ class SkillContext:
     sleep_fn: Callable[[float], Awaitable[None]] = asyncio.sleep
     # The simulated world of the operation (a `sim.World`), for skills that move it.
     world: Any = None
+    # 1 for a call's first invocation; more when an interrupted call runs again.
+    attempt: int = 1
     # The call's name, stable across restarts of the executive (`executive/<operation>/<call>`):
     # remote skills name their server-side operation after it (wire contract §8.6).
     call_name: str = ""

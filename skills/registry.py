@@ -6,6 +6,7 @@ from collections.abc import Iterable
 
 from executive_pb.executive.v1 import skill_catalog_pb2
 from google.protobuf.descriptor import FileDescriptor
+from google.protobuf.descriptor_pool import DescriptorPool
 
 from skills.base import Skill
 from skills.protocol import file_set
@@ -54,6 +55,12 @@ class SkillRegistry:
         if skill is None:
             return None
         return skill.parameter_type.DESCRIPTOR.full_name if skill.parameter_type else ""
+
+    def parameter_pool(self, skill_id: str) -> DescriptorPool | None:
+        skill = self._skills.get(skill_id)
+        if skill is None or skill.parameter_type is None:
+            return None
+        return skill.parameter_type.DESCRIPTOR.file.pool
 
     def describe(self, skill_id: str) -> skill_catalog_pb2.SkillDescription:
         skill = self.get(skill_id)

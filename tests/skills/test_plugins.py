@@ -16,7 +16,7 @@ from executive_pb.executive.v1 import skill_catalog_pb2_grpc as cat_grpc
 from google.protobuf.message import Message
 
 from executive.client import ExecutiveClient
-from skills import Skill, SkillContext, SkillRegistry, builtin, builtin_skills
+from skills import Skill, SkillContext, SkillRegistry, builtin, builtin_skills, testing
 from skills.plugins import PluginError, register_plugins
 from tests.conftest import task, tree
 from tests.trees import blackboard, op_state, seq
@@ -190,5 +190,7 @@ def test_a_class_an_instance_and_a_factory() -> None:
          "skills.testing:test_skills"],
         installed=False,
     )  # fmt: skip
-    assert registry.ids() == ["executive.log", "executive.noop", "executive.test.stubborn"]
+    from_factory = [skill.id for skill in testing.test_skills()]
+    assert len(from_factory) > 1
+    assert registry.ids() == sorted(["executive.log", "executive.noop", *from_factory])
     assert registry.get("executive.log") is LOG_INSTANCE

@@ -200,12 +200,9 @@ async def test_complete_carries_on_from_each_state(
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="call names repeat after ResetOperation (call ids restart at call-1): the name must "
-    "come from the seq of the call's SkillCallStarted (§8.6), which only the run loop knows",
-)
 def test_a_reset_run_calls_the_skill_again(tmp_path: Path, server: SkillServerProcess) -> None:
+    """Call ids are unique for the stream's life, so a reset run's calls get new names: the
+    server runs them, it does not re-attach them to the first run's finished calls."""
     cell = RemoteCell(tmp_path / "executive.db", server)
     try:
         name = cell.start("root " + counting("a"))

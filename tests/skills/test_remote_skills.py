@@ -33,12 +33,14 @@ TIMEOUT = 30.0
 UNAVAILABLE = grpc.StatusCode.UNAVAILABLE.value[0]
 
 
-def counting(tag: str, *, name: str = "", sleep_ms: int = 0, skill: str = "counting") -> str:
+def counting(
+    tag: str, *, name: str = "", sleep_ms: int = 0, skill: str = "counting", extra: str = ""
+) -> str:
     label = f'name: "{name}"' if name else ""
     return (
         f'{{ {label} task {{ call_behavior {{ skill_id: "tests.remote.{skill}" parameters {{ '
         f'[type.googleapis.com/tests.remote.CountParams] {{ tag: "{tag}" sleep_ms: {sleep_ms} }}'
-        " } } } }"
+        f" }} {extra} }} }} }}"
     )
 
 
