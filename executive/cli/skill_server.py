@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import asyncio
 
 from executive.cli._common import errors
-from skills.plugins import PluginError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -26,7 +24,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_skill_server(args: argparse.Namespace) -> int:
+    import asyncio
+
     from executive.skill_server import serve_skill  # grpc servers load only for this command
+    from skills.plugins import PluginError
 
     try:
         asyncio.run(serve_skill(args.skill, args.listen))

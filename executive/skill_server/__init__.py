@@ -19,6 +19,14 @@ from executive.skill_server.servicer import SkillService
 from skills import Skill
 from skills.plugins import PluginError, reference_skills
 
+__all__ = [
+    "RunningSkillServer",
+    "SkillService",
+    "serve_skill",
+    "served_skill",
+    "start_skill_server",
+]
+
 SERVICE_NAMES = tuple(
     skill_service_pb2.DESCRIPTOR.services_by_name[name].full_name
     for name in ("Executor", "SkillInformation")
