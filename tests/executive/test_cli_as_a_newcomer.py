@@ -170,7 +170,7 @@ def test_every_command_prints_bracketed_names_as_text(tmp_path: Path) -> None:
     assert f"of {name}" in rerun and "identical" in rerun
     refused = cli("recording", op, "--db", db, "-o", str(tmp_path / "r.html"), code=2)
     assert f"FAILED_PRECONDITION: operation {name} has no simulated run" in refused
-    names = re.search(r"\{([a-z,]+)\}", cli("--help"))
+    names = re.search(r"\{([a-z,-]+)\}", cli("--help"))  # skill-server has a hyphen
     assert names is not None and len(names.group(1).split(",")) > len(COMMANDS)
     for command in names.group(1).split(","):
         cli(command, "--help")
