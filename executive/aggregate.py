@@ -8,6 +8,7 @@ return the events it causes, or raise an `ExecutiveError`; they do no I/O and re
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
@@ -26,9 +27,17 @@ from google.protobuf.message import Message
 from bt.engine import resume_events
 from bt.fast_forward import FastForwardError, fast_forward_events
 from bt.model import TreeIndex
-from bt.state import ENGINE_EVENT_TYPES, TERMINAL_NODE_STATES, TreeState, apply
-from executive import lifecycle
+from bt.signature import PARAMS_KEY, SignatureError, check_parameters, signature_of
+from bt.state import (
+    ENGINE_EVENT_TYPES,
+    PROCESS_SCOPE,
+    TERMINAL_NODE_STATES,
+    TreeState,
+    apply,
+)
+from executive import lifecycle, resources
 from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
+from executive.log_context import new_id
 from executive.streams import stream_name
 
 __all__ = ["OperationState", "evolve", "fold", "fold_lifecycle", "stream_name", "transition"]
@@ -61,6 +70,7 @@ class OperationState:
     run: TreeState = field(default_factory=TreeState)
     state: int = S.UNSPECIFIED
     started: ev.OperationStarted | None = None
+    plan_id: int = 0  # the current run's log context id (§5.24), 0 before a start
     diagnostics: ExtendedStatus | None = None
     error: ExtendedStatus | None = None
     error_code: int = 0
@@ -102,6 +112,8 @@ def _created(s: OperationState, e: ev.OperationCreated) -> None:
     _named(s, e)
     s.tree = BehaviorTree()
     s.tree.CopyFrom(e.behavior_tree)
+    with contextlib.suppress(SignatureError):  # checked on create; builds its types again
+        signature_of(s.tree)
     s.index = TreeIndex(s.tree)
     s.run = TreeState.initial(s.index)
 
@@ -114,6 +126,7 @@ def _named(s: OperationState, e: ev.OperationCreated) -> None:
 
 def _started(s: OperationState, e: ev.OperationStarted) -> None:
     s.started = _copy(e)
+    _plan_started(s, e)
     s.execution_mode = e.execution_mode or ExecutionMode.EXECUTION_MODE_NORMAL
     s.world_prepared = False
 
@@ -219,8 +232,13 @@ def _reset(s: OperationState, e: ev.OperationReset) -> None:
     _reset_outcome(s, e)
 
 
+def _plan_started(s: OperationState, e: ev.OperationStarted) -> None:
+    s.plan_id = e.plan_id
+
+
 def _reset_outcome(s: OperationState, e: ev.OperationReset) -> None:
     s.started = None
+    s.plan_id = 0
     s.error = None
     s.error_code = 0
     s.result = None
@@ -295,6 +313,7 @@ def fold(events: list[Message]) -> OperationState:
 # LIFECYCLE_FIELDS (tests/executive/test_start_up.py checks it on recorded streams).
 _LIFECYCLE_EVOLVERS = {
     ev.OperationCreated: _named,
+    ev.OperationStarted: _plan_started,
     ev.OperationStateChanged: _state_changed,
     ev.OperationReset: _reset_outcome,
     ev.OperationDeleted: _deleted,
@@ -302,6 +321,7 @@ _LIFECYCLE_EVOLVERS = {
 LIFECYCLE_EVENT_TYPES = frozenset(cls.DESCRIPTOR.name for cls in _LIFECYCLE_EVOLVERS)
 LIFECYCLE_FIELDS = (
     "name",
+    "plan_id",
     "state",
     "history",
     "error",
@@ -355,30 +375,43 @@ def decide_create(
 
 
 def decide_start(
-    s: OperationState, req: executive_service_pb2.StartOperationRequest, at: timestamp_pb2.Timestamp
+    s: OperationState,
+    req: executive_service_pb2.StartOperationRequest,
+    at: timestamp_pb2.Timestamp,
+    *,
+    handles: tuple[str, ...] = (),
 ) -> list[Message]:
+    """`handles`: the cell's resource handles, which the tree's resource slots are bound to."""
     require(s, "StartOperation")
     targets = _check_start_options(s, req)
+    bound = resources.bind(signature_of(s.tree), req.resources, handles)
     started = ev.OperationStarted(
         execution_mode=req.execution_mode or ExecutionMode.EXECUTION_MODE_NORMAL,
         simulation_mode=req.simulation_mode or SimulationMode.SIMULATION_MODE_REALITY,
         scene_id=req.scene_id,
         at=at,
+        plan_id=new_id(),
     )
     started.tracing_info.skill_trace_handling = req.skill_trace_handling
-    started.resources.update(req.resources)
+    started.resources.update(bound)
     if req.HasField("start_tree_id"):
         started.start_tree_id = req.start_tree_id
         started.start_node_id = req.start_node_id
     started.recovery_nodes.extend(req.recovery_nodes)
+    given = [started]
+    if req.HasField("parameters"):  # checked: the declared message (§5.23)
+        started.parameters.CopyFrom(req.parameters)
+        given.append(
+            ev.BlackboardValueSet(scope=PROCESS_SCOPE, key=PARAMS_KEY, value=req.parameters)
+        )
     if not req.recovery_nodes:
-        return [started, transition(s, S.PREPARING, at)]
+        return [*given, transition(s, S.PREPARING, at)]
     assert s.index is not None
     try:
         skipped = fast_forward_events(s.index, s.run, s.root, targets, at)
     except FastForwardError as exc:
         raise InvalidRequestError(f"recovery_nodes: {exc}") from exc
-    return [started, transition(s, S.PREPARING, at), *skipped]
+    return [*given, transition(s, S.PREPARING, at), *skipped]
 
 
 def _recovery_node(s: OperationState, ref: BehaviorTree.NodeIdentifier) -> tuple[str, int]:
@@ -400,6 +433,8 @@ def _check_start_options(
     s: OperationState, req: executive_service_pb2.StartOperationRequest
 ) -> list[tuple[str, int]]:
     """Refuse options that are wrong for this operation; the recovery nodes, as keys."""
+    for option in ("execution_mode", "simulation_mode", "skill_trace_handling"):
+        _check_enum(req, option)
     if req.HasField("start_tree_id") != req.HasField("start_node_id"):
         raise InvalidRequestError("start_tree_id and start_node_id must be given together")
     if req.HasField("start_tree_id"):
@@ -418,14 +453,21 @@ def _check_start_options(
             "execution_mode"
         )
     targets = [_recovery_node(s, ref) for ref in req.recovery_nodes]
-    if req.HasField("parameters"):
-        raise InvalidRequestError(
-            "parameters: parameterised trees are not supported; the tree takes no parameters"
+    try:
+        check_parameters(
+            signature_of(s.tree), req.parameters if req.HasField("parameters") else None
         )
-    if req.resources:
-        slots = ", ".join(sorted(req.resources))
-        raise InvalidRequestError(f"resources: the tree declares no resource slots ({slots})")
+    except SignatureError as exc:
+        raise InvalidRequestError(f"parameters: {exc}") from exc
     return targets
+
+
+def _check_enum(request: Message, field_name: str) -> None:
+    """Refuse a number the field's enum does not define (open enums carry any number)."""
+    enum = request.DESCRIPTOR.fields_by_name[field_name].enum_type
+    value = getattr(request, field_name)
+    if value not in enum.values_by_number:
+        raise InvalidRequestError(f"{field_name}: {value} is not a {enum.full_name}")
 
 
 def decide_suspend(s: OperationState, at: timestamp_pb2.Timestamp) -> list[Message]:
@@ -439,6 +481,7 @@ def decide_resume(
     at: timestamp_pb2.Timestamp,
 ) -> list[Message]:
     require(s, "ResumeOperation")
+    _check_enum(req, "mode")
     Mode = executive_service_pb2.ResumeOperationRequest.ResumeMode
     step_wise = s.execution_mode == ExecutionMode.EXECUTION_MODE_STEP_WISE
     if req.mode in (Mode.STEP, Mode.NEXT) and not step_wise:

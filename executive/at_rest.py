@@ -37,6 +37,7 @@ def at_rest_summary(
         metadata=run_metadata(s) if metadata is None else metadata,
         error_code=s.error_code,
         has_result=s.result is not None,
+        plan_id=s.plan_id,
     )
     if s.error is not None:
         summary.error.CopyFrom(s.error)
@@ -54,6 +55,7 @@ def from_summary(summary: ev.OperationAtRest) -> OperationState:
         error=summary.error if summary.HasField("error") else None,
         error_code=summary.error_code,
         result=summary.result if summary.has_result else None,
+        plan_id=summary.plan_id,
     )
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
-from collections.abc import Awaitable, Callable
+from collections.abc import Awaitable, Callable, Mapping
 
 from executive_pb.executive.v1 import events_pb2 as ev
 from google.protobuf import any_pb2
@@ -43,10 +43,21 @@ class SkillRunner:
         """Whether a task of this process runs (or holds the outcome of) the call."""
         return call_id in self._calls
 
-    def start(self, call: SkillCall, execute_timeout: float | None) -> None:
+    def start(
+        self,
+        call: SkillCall,
+        execute_timeout: float | None,
+        resources: Mapping[str, str] | None = None,
+    ) -> None:
         """Invoke the skill of `call` (committed as started or retried), for at most
-        `execute_timeout` seconds (None: as long as it takes)."""
-        context = SkillContext(call_id=call.call_id, skill_id=call.skill_id, attempt=call.attempt)
+        `execute_timeout` seconds (None: as long as it takes), with the resource handles
+        bound for it."""
+        context = SkillContext(
+            call_id=call.call_id,
+            skill_id=call.skill_id,
+            attempt=call.attempt,
+            resources=dict(resources or {}),
+        )
         context.world = self._world.for_call(call.skill_id)
         if call.cancel_requested:
             context.cancel_requested.set()

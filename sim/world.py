@@ -6,8 +6,13 @@ seeded, so the same scene, mode and commands give a bit-identical final state, a
 (`snapshot()` / `restore()`) taken at any tick continues exactly like the uninterrupted run.
 
 Modes: REALITY steps a discrete MultibodyPlant with contact (the grasp holds by friction);
-PREVIEW and FAST_PREVIEW never step the plant but write each tick's commanded positions into
-its context, fingers stop at the object between them and a grasped object follows the gripper.
+PREVIEW and FAST_PREVIEW never step the plant but write the commanded positions of the tick
+into its context, fingers stop at the object between them and a grasped object follows the
+gripper. That state is a function of the tick's time, so without a view a motion's end is
+computed at once (`step_motion`).
+
+The whole state is plain data (`state()` / `set_state()`, a `sim.state.CellState`);
+`snapshot()` / `restore()` carry it as an `executive.v1.WorldSnapshot` (`sim.snapshot`).
 
 Motions are started with `begin_*` (which returns a `Motion`) and then stepped by the caller,
 one short synchronous `step()` per tick, until `finished(motion)`; `sim.driver.run_motion` does
@@ -27,13 +32,23 @@ from executive_pb.executive.v1 import sim_pb2
 from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.tree import Body
+from pydrake.systems.analysis import InitializeParams
 
-from sim.errors import GraspMissed, NotHolding, ObjectDropped, SimError, UnknownObject, UnknownPlace
+from sim.errors import (
+    GraspMissed,
+    NotHolding,
+    ObjectDropped,
+    SimError,
+    SnapshotMismatch,
+    UnknownObject,
+    UnknownPlace,
+)
 from sim.grasping import Grasp, cube_between_fingers, squared
 from sim.models.generate import FINGER_EFFORT, FINGER_TRAVEL
 from sim.planning import ArmPlan, ArmPlanner
 from sim.scene import Place, Scene, SceneObject, load_scene
-from sim.snapshot import restore_snapshot, take_snapshot
+from sim.snapshot import state_from_proto, state_to_proto
+from sim.state import CellState, ObjectState
 from sim.station import N_ARM, Mode, Station, build_station
 from sim.trajectory import JointPath, Sampler
 
@@ -103,8 +118,12 @@ class World:
         self._arm = Sampler(self._arm_command)
         self._gripper = Sampler(self._gripper_command)
         self._grasp: Grasp | None = None
+        self._initial = self.state()
         if self._station.visualizer is not None:
-            self._station.diagram.ForcedPublish(self._station.context)
+            # A Meshcat may outlive the world it showed (a served cell builds one per run):
+            # clear what an earlier world left there, then draw this one.
+            self._station.visualizer.Delete()
+            self._publish_view()
 
     @classmethod
     def from_scene(cls, name_or_path: str | Path, mode: Mode = Mode.REALITY, **options) -> World:
@@ -329,14 +348,39 @@ class World:
     # --- stepping ---------------------------------------------------------------------------
 
     def step(self, ticks: int = 1) -> None:
-        """Advance `ticks` ticks, synchronously (about a millisecond per tick in REALITY)."""
+        """Advance `ticks` ticks, synchronously (about a millisecond per tick in REALITY). A
+        kinematic world computes only the last of them: its state is a function of the time
+        (see `step_motion` for when that holds)."""
         with self._lock:
+            if self._station.simulator is None:
+                self._tick += ticks
+                self._kinematic_step()
+                return
             for _ in range(ticks):
                 self._tick += 1
-                if self._station.simulator is not None:
-                    self._station.simulator.AdvanceTo(self.time, interruptible=False)
-                else:
-                    self._kinematic_step()
+                self._station.simulator.AdvanceTo(self.time, interruptible=False)
+
+    def step_motion(self, motion: Motion) -> None:
+        """Advance `motion`: one tick, or, where no tick between now and its end can matter,
+        straight to its end. That is a kinematic world with no view and no pacing whose held
+        object (if any) follows the gripper: each tick's state is then a function of that
+        tick's time alone (the commands in force, the grasp, the objects at rest), so the end
+        state is the one tick-by-tick stepping reaches, bit for bit, for a fraction of the
+        cost. A held object too heavy to carry stays behind tick by tick (ObjectDropped is
+        raised at the tick it leaves the grasp), so then the world steps each tick."""
+        grasp = self._grasp
+        jump = (
+            self.mode.kinematic
+            and self._station.visualizer is None
+            and self.realtime_rate <= 0
+            and (grasp is None or self.can_hold(grasp.name))
+        )
+        self.step(max(motion.end_tick - self._tick, 1) if jump else 1)
+
+    def reset(self) -> None:
+        """Back to the scene's initial state, as if freshly built (a served cell reuses its
+        world for the next run of the same scene rather than building the diagram again)."""
+        self.set_state(self._initial)
 
     def _kinematic_step(self) -> None:
         st = self._station
@@ -357,8 +401,7 @@ class World:
             st.plant.SetPositions(st.plant_context, q)
         st.plant.SetVelocities(st.plant_context, v)
         self._update_kinematic_objects()
-        if st.visualizer is not None:
-            st.diagram.ForcedPublish(st.context)
+        self._publish_view()
 
     def _update_kinematic_objects(self) -> None:
         """A held object follows the grasp frame, unless it is too heavy to carry."""
@@ -447,16 +490,78 @@ class World:
 
     # --- snapshots, recordings --------------------------------------------------------------
 
+    def state(self) -> CellState:
+        """The whole state as plain data (`set_state` puts it back, bit for bit)."""
+        with self._lock:
+            plant, ctx = self._station.plant, self._station.plant_context
+            q, v = plant.GetPositions(ctx), plant.GetVelocities(ctx)
+            objects = []
+            for name, body in self._station.bodies.items():
+                raw_q = plant.GetPositions(ctx, body.model_instance())  # qw qx qy qz x y z
+                raw_v = plant.GetVelocities(ctx, body.model_instance())  # wx wy wz vx vy vz
+                objects.append(ObjectState(name, raw_q[4:], raw_q[:4], raw_v[:3], raw_v[3:]))
+            return CellState(
+                scene=self.scene.name,
+                mode=self.mode,
+                tick=self._tick,
+                tick_seconds=self.tick_seconds,
+                arm_positions=q[self._arm_slice],
+                arm_velocities=v[self._arm_slice],
+                finger_positions=q[self._finger_slice],
+                finger_velocities=v[self._finger_slice],
+                objects=tuple(objects),
+                arm_command=self._arm_command,
+                gripper_command=self._gripper_command,
+                grasp=self._grasp,
+            )
+
+    def set_state(self, state: CellState) -> None:
+        """Put the world into `state` (taken from a world of the same scene, mode and tick
+        size); stepping on then equals the run it was taken from, bit for bit."""
+        if state.scene != self.scene.name or state.mode != self.mode:
+            raise SnapshotMismatch(
+                "snapshot does not fit this world",
+                f"snapshot of {state.scene!r} in mode {int(state.mode)}, world "
+                f"{self.scene.name!r} in mode {int(self.mode)}",
+            )
+        if state.tick_seconds != self.tick_seconds:
+            raise SnapshotMismatch("snapshot has another tick size", f"{state.tick_seconds} s")
+        names = sorted(obj.name for obj in state.objects)
+        if names != sorted(self.object_names()):
+            raise SnapshotMismatch("snapshot has other objects", ", ".join(names))
+        with self._lock:
+            st = self._station
+            plant, ctx = st.plant, st.plant_context
+            q, v = plant.GetPositions(ctx), plant.GetVelocities(ctx)
+            q[self._arm_slice], v[self._arm_slice] = state.arm_positions, state.arm_velocities
+            q[self._finger_slice] = state.finger_positions
+            v[self._finger_slice] = state.finger_velocities
+            plant.SetPositions(ctx, q)
+            plant.SetVelocities(ctx, v)
+            for obj in state.objects:
+                instance = st.bodies[obj.name].model_instance()
+                plant.SetPositions(ctx, instance, np.concatenate([obj.orientation, obj.position]))
+                plant.SetVelocities(
+                    ctx, instance, np.concatenate([obj.angular_velocity, obj.linear_velocity])
+                )
+            self._tick = state.tick
+            st.context.SetTime(self.time)
+            self._set_arm_command(state.arm_command)
+            self._set_gripper_command(state.gripper_command)
+            self._grasp = state.grasp
+            if st.simulator is not None:
+                # A restore continues a run; it does not start one. Initialization events would
+                # also make the Meshcat visualizer delete the cell from its view.
+                st.simulator.Initialize(InitializeParams(suppress_initialization_events=True))
+            self._publish_view()
+
     def snapshot(self) -> sim_pb2.WorldSnapshot:
         """The whole state as an `executive.v1.WorldSnapshot`."""
-        with self._lock:
-            return take_snapshot(self)
+        return state_to_proto(self.state())
 
     def restore(self, snapshot: sim_pb2.WorldSnapshot) -> None:
-        """Put the world into the state of `snapshot` (taken from a world of the same scene,
-        mode and tick size); stepping on then equals the run it was taken from, bit for bit."""
-        with self._lock:
-            restore_snapshot(self, snapshot)
+        """`set_state` from an `executive.v1.WorldSnapshot`."""
+        self.set_state(state_from_proto(snapshot))
 
     def start_recording(self) -> None:
         visualizer = self._require_view()
@@ -465,10 +570,16 @@ class World:
     def recording_html(self) -> str:
         """Stop recording and return a self-contained HTML page that plays it offline."""
         visualizer = self._require_view()
+        self._publish_view()  # the last frame, and the geometry if a restore replaced it
         visualizer.StopRecording()
         visualizer.PublishRecording()
         assert self._meshcat is not None
         return self._meshcat.StaticHtml()
+
+    def _publish_view(self) -> None:
+        """Draw the world as it is now in its Meshcat (the geometry too, when it is missing)."""
+        if self._station.visualizer is not None:
+            self._station.diagram.ForcedPublish(self._station.context)
 
     def _require_view(self):
         if self._station.visualizer is None:
@@ -479,18 +590,6 @@ class World:
     def commands(self) -> tuple[JointPath, JointPath]:
         """The arm and gripper commands in force."""
         return self._arm_command, self._gripper_command
-
-    def _resume_at(
-        self, tick: int, arm: JointPath, gripper: JointPath, grasp: Grasp | None
-    ) -> None:
-        """For restoring a snapshot (after the plant state is set): the clock and commands."""
-        self._tick = tick
-        self._station.context.SetTime(self.time)
-        self._set_arm_command(arm)
-        self._set_gripper_command(gripper)
-        self._grasp = grasp
-        if self._station.simulator is not None:
-            self._station.simulator.Initialize()
 
     # --- internals ----------------------------------------------------------------------------
 
