@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from executive_pb.intrinsic.executive.behavior_call_pb2 import BehaviorCall
+from google.protobuf.descriptor_pool import DescriptorPool
 from google.protobuf.message import DecodeError
 from google.protobuf.unknown_fields import UnknownFieldSet
 
@@ -35,6 +36,10 @@ class SkillSignatures(Protocol):
 
     def parameter_type(self, skill_id: str) -> str | None:
         """The full name of the skill's parameter message, "" for none, None if unknown."""
+
+    def parameter_pool(self, skill_id: str) -> DescriptorPool | None:
+        """The descriptor pool of the skill's parameter message (a remote skill's types live in
+        a pool of their own, §8.8); None for the default pool."""
 
 
 class TreeValidationError(ValueError):
@@ -230,7 +235,7 @@ class _Loader:
             )
         if given:
             try:
-                unpack(call.parameters)
+                unpack(call.parameters, pool=self.skills.parameter_pool(call.skill_id))
             except (UnresolvableTypeError, DecodeError) as exc:
                 raise self._error(
                     f"parameters: do not parse as {given}: {exc}", tree_id, node

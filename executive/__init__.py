@@ -34,6 +34,7 @@ __all__ = [
     "runtime",
     "service",
     "skill_runner",
+    "skill_server",
     "snapshots",
     "store_health",
     "streams",

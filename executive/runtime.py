@@ -29,6 +29,8 @@ from executive.service.server import build_server
 from executive.service.tls import ServerSecurity, check_listen
 from migrations import open_store
 from skills import SkillRegistry, builtin_skills
+from skills.plugins import register_plugins
+from skills.remote import RemoteSkill, register_skill_servers
 
 if TYPE_CHECKING:
     from executive.world import WorldHost
@@ -61,6 +63,12 @@ class ServeConfig:
     metrics: str | None = None  # HOST:PORT to serve Prometheus metrics on (executive.metrics)
     # An opentelemetry TracerProvider: a trace per run, a span per node and skill call.
     tracer_provider: Any = None
+    # Skill plug-ins: `module:attribute` references (`--skills`), and whether the installed
+    # packages' entry points (group `executive.skills`) are loaded too.
+    skills: tuple[str, ...] = ()
+    plugins: bool = True
+    # Skill servers (HOST:PORT) whose skills are offered too, asked once at start (§8.8).
+    skill_servers: tuple[str, ...] = ()
 
 
 def default_skills(*, test_skills: bool = False, world: WorldHost | None = None) -> SkillRegistry:
@@ -107,6 +115,7 @@ class RunningExecutive:
     authenticator: Authenticator | None = None  # reloads the token file on SIGHUP
     metrics_address: str | None = None  # where /metrics is served, if it is
     metrics_server: Any = None
+    remote: list[RemoteSkill] = field(default_factory=list)  # their channels close last
 
     async def begin_stop(self) -> None:
         """Report NOT_SERVING and end every followed event stream, new ones at once.
@@ -132,6 +141,8 @@ class RunningExecutive:
         if self.metrics_server is not None:
             self.metrics_server.shutdown()
             self.metrics_server.server_close()
+        for skill in self.remote:
+            await skill.close()
 
 
 async def start_executive(
@@ -190,11 +201,16 @@ async def start_executive(
         from executive.observed import ObservedRecorder
 
         store = ObservedRecorder(store, observers)  # type: ignore[assignment]
+    remote: list[RemoteSkill] = []
     try:
         world = _world_host(config)
+        if skills is None:
+            skills = default_skills(test_skills=config.test_skills, world=world)
+            register_plugins(skills, config.skills, installed=config.plugins)
+        remote = await register_skill_servers(skills, config.skill_servers)
         app = Executive(
             store,
-            skills or default_skills(test_skills=config.test_skills, world=world),
+            skills,
             world=world,
             config=ExecutiveConfig(
                 max_operations=config.max_operations, on_recovery=config.on_recovery
@@ -224,6 +240,8 @@ async def start_executive(
             metrics_address = f"{config.metrics.rpartition(':')[0]}:{metrics_port}"
     except BaseException:
         await store.close()
+        for skill in remote:
+            await skill.close()
         raise
     host = config.listen.rsplit(":", 1)[0]
     return RunningExecutive(
@@ -237,6 +255,7 @@ async def start_executive(
         authenticator,
         metrics_address,
         metrics_server,
+        remote,
     )
 
 

@@ -19,6 +19,7 @@ from google.protobuf import any_pb2
 from bt.state import SkillCall
 from executive.run_world import RunWorld
 from skills import SkillCanceled, SkillContext, SkillError, SkillRegistry, skill_status
+from skills.protocol import call_name
 
 Outcome = ev.SkillCallFinished
 Record = Callable[[SkillCall, SkillContext, ev.SkillCallFinished], Awaitable[None]]
@@ -57,6 +58,9 @@ class SkillRunner:
             skill_id=call.skill_id,
             attempt=call.attempt,
             resources=dict(resources or {}),
+            # A remote call is named after the call in the log: the same name on every
+            # attempt, so a skill server that still has it re-attaches (wire contract §8.6).
+            call_name=call_name(self._name, call.call_id),
         )
         context.world = self._world.for_call(call.skill_id)
         if call.cancel_requested:

@@ -63,6 +63,9 @@ class SkillContext:
     resources: Mapping[str, str] = field(default_factory=dict)
     # 1 for a call's first invocation; more when an interrupted call runs again.
     attempt: int = 1
+    # The call's name, stable across restarts of the executive (`executive/<operation>/<call>`):
+    # remote skills name their server-side operation after it (wire contract §8.6).
+    call_name: str = ""
 
     async def sleep(self, seconds: float) -> None:
         """Wait `seconds`, or raise SkillCanceled as soon as cancellation is requested."""
@@ -85,6 +88,9 @@ class Skill(ABC):
 
     id: ClassVar[str]
     description: ClassVar[str] = ""
+    # What a skill server reports in GetSkillInfo (wire contract §8.8); semver, 0.0.0 if unset.
+    version: ClassVar[str] = ""
+    display_name: ClassVar[str] = ""
     parameter_type: ClassVar[type[Message] | None] = None
     return_type: ClassVar[type[Message] | None] = None
     # Whether running the skill again after an interruption is safe (at-least-once recovery).
@@ -92,6 +98,9 @@ class Skill(ABC):
     # Whether the skill acts on the simulated world (`SkillContext.world`): the executive then
     # prepares the world when a run starts and checkpoints it after each call.
     uses_world: ClassVar[bool] = False
+    # Whether the skill stops on `SkillContext.cancel_requested` (skill servers advertise this as
+    # `ExecutionOptions.supports_cancellation`; without it CancelOperation is UNIMPLEMENTED).
+    supports_cancellation: ClassVar[bool] = True
 
     @abstractmethod
     async def execute(self, parameters: Message | None, context: SkillContext) -> Message | None:

@@ -161,7 +161,10 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
         "entry points: the command line, the process, gRPC clients",
         ("executive.cli", "executive.runtime", "executive.rerun", "executive.client"),
     ),
-    ("service: gRPC servicers and the server", ("executive.service",)),
+    (
+        "service: gRPC servicers and the server; the skill server (serves one Skill)",
+        ("executive.service", "executive.skill_server"),
+    ),
     (
         "application: commands across operations, the executive's lifetime",
         ("executive.application", "executive.ownership"),

@@ -27,6 +27,7 @@ from executive.cli import (
     run,
     runs,
     serve,
+    skill_server,
     token,
     verify,
     world,
@@ -37,6 +38,7 @@ __all__ = ["COMMANDS", "build_parser", "main"]
 
 COMMANDS: list[ModuleType] = [
     serve,
+    skill_server,
     run,
     ops,
     controls,

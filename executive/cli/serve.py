@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from executive.cli._common import DB_HELP, DEFAULT_DB, DEFAULT_LISTEN
+from executive.cli._common import DB_HELP, DEFAULT_DB, DEFAULT_LISTEN, errors
 
 # RecoveryPolicy's values, here so that building the parser imports no executive (a test checks
 # they are the same).
@@ -57,6 +57,32 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="on a PostgreSQL log shared by several executives: serve only while holding "
         "the log's lease (renewed every third of SECONDS), as a standby until then; an "
         "executive that loses it stops (exit 4)",
+    )
+    p.add_argument(
+        "--skills",
+        action="append",
+        default=[],
+        metavar="MODULE:ATTRIBUTE",
+        help="also offer these skills: a Skill class, an instance or a factory returning "
+        "several (repeatable; installed packages' `executive.skills` entry points load anyway)",
+    )
+    p.add_argument(
+        "--no-plugins",
+        action="store_true",
+        help="ignore the installed packages' `executive.skills` entry points",
+    )
+    p.add_argument(
+        "--skill-server",
+        action="append",
+        default=[],
+        metavar="HOST:PORT",
+        help="also offer the skill this skill server serves (Intrinsic's skill protocol; "
+        "repeatable)",
+    )
+    p.add_argument(
+        "--skill-servers-file",
+        type=Path,
+        help="a file of skill servers, one HOST:PORT a line (# starts a comment)",
     )
     _add_security(p)
     p.set_defaults(handler=cmd_serve)
@@ -144,6 +170,8 @@ def cmd_serve(args: argparse.Namespace) -> int:
     from executive.cli._common import log_location
     from executive.recovery import RecoveryPolicy
     from executive.runtime import ServeConfig, serve
+    from skills.plugins import PluginError
+    from skills.remote import SkillServerError
 
     config = ServeConfig(
         db=log_location(args.db),
@@ -157,6 +185,9 @@ def cmd_serve(args: argparse.Namespace) -> int:
         verify_on_start=not args.no_verify,
         head_file=args.head_file,
         lease_ttl=args.lease_ttl,
+        skills=tuple(args.skills),
+        plugins=not args.no_plugins,
+        skill_servers=tuple(args.skill_server) + _servers_in(args.skill_servers_file),
         **_security(args),  # type: ignore[arg-type]
     )
     if args.lease_ttl is not None and not isinstance(config.db, str):
@@ -173,6 +204,16 @@ def cmd_serve(args: argparse.Namespace) -> int:
         return asyncio.run(serve(config))
     except (InsecureListenError, TokenFileError) as exc:
         raise SystemExit(f"executive serve: {exc}") from None
+    except (PluginError, SkillServerError) as exc:
+        errors.print(f"[red]skills[/]: {exc}")
+        return 4
     finally:
         if config.tracer_provider is not None:  # send the spans still batched
             config.tracer_provider.shutdown()
+
+
+def _servers_in(path: Path | None) -> tuple[str, ...]:
+    if path is None:
+        return ()
+    lines = (line.split("#", 1)[0].strip() for line in path.read_text().splitlines())
+    return tuple(line for line in lines if line)
