@@ -34,10 +34,12 @@ from bt import status as st
 from bt.cel import CelError, compile_condition, compile_expression
 from bt.model import NodeInfo, NodeKey, TreeIndex
 from bt.paths import PathError, apply_assignments
+from bt.signature import PARAMS_KEY, SignatureError, check_parameters, signature_of, tree_result
 from bt.state import (
     PROCESS_SCOPE,
     TERMINAL_NODE_STATES,
     CondState,
+    NodeRuntime,
     NodeState,
     Outcome,
     TreeState,
@@ -45,6 +47,7 @@ from bt.state import (
 )
 
 ExtendedStatus = extended_status_pb2.ExtendedStatus
+BehaviorTree = behavior_tree_pb2.BehaviorTree
 Disabled = NodeState.ExecutionSettings
 Breakpoint = behavior_tree_pb2.BehaviorTree.Breakpoint
 
@@ -105,6 +108,9 @@ class Engine:
         does: the engine reads its own effects."""
         self.index = index
         self.state = state
+        self._process_scope = scope
+        # The blackboard scope of the node being driven: the process scope, or the scope of the
+        # parameterisable-tree call the node runs in (`TreeIndex.scopes`).
         self.scope = scope
         self._fold = fold or (lambda event: apply(state, index, event))
         self._events: list[Message] = []
@@ -132,6 +138,7 @@ class Engine:
                 and rt.call_id == call.call_id
                 and rt.state in (NodeState.RUNNING, NodeState.CANCELING)
             ):
+                self.scope = self._scope_of(call.key)
                 self._update_task(self.index.info(call.key), False)
         return self._events
 
@@ -146,6 +153,17 @@ class Engine:
         rt = self.state.nodes[key]
         if rt.state not in _MOVABLE:
             return rt.state  # finished, or suspended: nothing to do (the common case)
+        outer = self.scope
+        self.scope = self._scope_of(key)
+        try:
+            return self._move(key, rt, cancel)
+        finally:
+            self.scope = outer
+
+    def _scope_of(self, key: NodeKey) -> str:
+        return self.index.scopes.get(key[0], self._process_scope)
+
+    def _move(self, key: NodeKey, rt: NodeRuntime, cancel: bool) -> int:
         if rt.state == NodeState.ACCEPTED:
             if cancel or not self._opts.allow_start:
                 return rt.state
@@ -584,6 +602,10 @@ class Engine:
     # -- leaves ------------------------------------------------------------------------------
 
     def _update_task(self, info: NodeInfo, cancel: bool) -> None:
+        called = self.index.called_tree(info.key)
+        if called is not None:
+            self._update_tree_call(info, called, cancel)
+            return
         rt = self.state.nodes[info.key]
         if not rt.call_id:
             if cancel:
@@ -616,16 +638,16 @@ class Engine:
                 ),
             )
 
-    def _start_call(self, info: NodeInfo) -> None:
+    def _effective_parameters(self, info: NodeInfo) -> any_pb2.Any | None:
+        """The call's parameters with its assignments applied (§5.16); None after failing the
+        node because an assignment could not be applied."""
         behavior = info.node.task.call_behavior
         try:
             values = [
                 (a.parameter_path, compile_expression(a.cel_expression).evaluate(self._variables()))
                 for a in behavior.assignments
             ]
-            params = (
-                apply_assignments(behavior.parameters, values) if values else behavior.parameters
-            )
+            return apply_assignments(behavior.parameters, values) if values else behavior.parameters
         except (CelError, PathError, LookupError) as exc:
             self._fail(
                 info.key,
@@ -636,6 +658,12 @@ class Engine:
                     code=st.ASSIGNMENT_ERROR,
                 ),
             )
+            return None
+
+    def _start_call(self, info: NodeInfo) -> None:
+        behavior = info.node.task.call_behavior
+        params = self._effective_parameters(info)
+        if params is None:
             return
         call_id = f"call-{self.state.calls_started + 1}"
         self.emit(
@@ -647,6 +675,60 @@ class Engine:
                 parameters=params,
                 at=self._opts.now,
             )
+        )
+
+    def _update_tree_call(self, info: NodeInfo, called: BehaviorTree, cancel: bool) -> None:
+        """A task node calling a parameterisable tree (§5.23): runs the tree's instance like a
+        sub-tree, in the call's own scope, with the effective parameters as `params` there;
+        the tree's return value is the call's result."""
+        root = info.children[0]
+        if self.state.nodes[root].state == NodeState.ACCEPTED and not cancel:
+            if not self._opts.allow_start:
+                return
+            if not self._pass_parameters(info, called):
+                return
+        s = self._drive(root, cancel)
+        if s == NodeState.FAILED:
+            self._finish_like(info.key, root)
+        elif s == NodeState.SUCCEEDED:
+            self._finish_tree_call(info, called)
+
+    def _pass_parameters(self, info: NodeInfo, called: BehaviorTree) -> bool:
+        behavior = info.node.task.call_behavior
+        params = self._effective_parameters(info)
+        if params is None:
+            return False
+        given = params if behavior.HasField("parameters") else None
+        try:
+            check_parameters(signature_of(called), given)
+        except SignatureError as exc:
+            self._fail(info.key, self._call_status(info, f"parameters: {exc}"))
+            return False
+        if given is not None:
+            scope = self.index.scopes[called.tree_id]
+            self.emit(ev.BlackboardValueSet(scope=scope, key=PARAMS_KEY, value=given))
+        return True
+
+    def _finish_tree_call(self, info: NodeInfo, called: BehaviorTree) -> None:
+        name = info.node.task.call_behavior.return_value_name
+        if called.return_value_expression:
+            variables = self.state.scope(self.index.scopes[called.tree_id])
+            try:
+                result = tree_result(called, variables)
+            except CelError as exc:
+                self._fail(info.key, self._call_status(info, f"return value: {exc}"))
+                return
+            if name:
+                self._set_value(name, result)
+        self._finish(info.key, NodeState.SUCCEEDED)
+
+    def _call_status(self, info: NodeInfo, problem: str) -> ExtendedStatus:
+        skill_id = info.node.task.call_behavior.skill_id
+        return st.node_status(
+            f"node {self._name(info)} calling parameterised tree {skill_id!r}: {problem}",
+            tree_id=info.key[0],
+            node_id=info.key[1],
+            code=st.SKILL_FAILED,
         )
 
     def _update_debug(self, info: NodeInfo, cancel: bool) -> None:

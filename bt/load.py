@@ -4,6 +4,12 @@
 output-only field cleared, or raises `TreeValidationError` naming the tree and node at fault.
 Everything that can be checked before running is checked here: structure, ids, every CEL
 expression and parameter path, and every skill id with its parameter type.
+
+A task node whose `skill_id` names no skill but a parameterisable tree (§5.23) that `trees`
+knows (the executive's loaded operations) gets a copy of that tree as its
+`called_tree_state`, its tree ids renamed to fresh ones (§5.14 allows it). The operation's own
+loaded tree thus carries everything it runs, so its log stays complete when the called tree's
+operation is deleted later.
 """
 
 from __future__ import annotations
@@ -18,7 +24,15 @@ from google.protobuf.message import DecodeError
 from google.protobuf.unknown_fields import UnknownFieldSet
 
 from bt.cel import CelError, compile_condition, compile_expression
-from bt.model import BehaviorTree, Condition, Node, node_kind, own_conditions, slot_children
+from bt.model import (
+    BehaviorTree,
+    Condition,
+    Node,
+    node_kind,
+    own_conditions,
+    slot_children,
+    sub_conditions,
+)
 from bt.paths import PathError, parse_path
 from bt.signature import SignatureError, signature_of
 from bt.values import UnresolvableTypeError, duration_problem, unpack
@@ -35,6 +49,14 @@ class SkillSignatures(Protocol):
 
     def parameter_type(self, skill_id: str) -> str | None:
         """The full name of the skill's parameter message, "" for none, None if unknown."""
+
+
+TreeLookup = Callable[[str], BehaviorTree | None]
+"""The loaded parameterisable tree whose `description.id` is the given id, None if none."""
+
+
+def no_trees(skill_id: str) -> BehaviorTree | None:
+    return None
 
 
 class TreeValidationError(ValueError):
@@ -56,6 +78,7 @@ class _Loader:
     new_tree_id: Callable[[], str]
     handles: tuple[str, ...] = ()  # the resource handles of the cell
     slots: tuple[str, ...] = ()  # the resource slots the operation's tree declares
+    trees: TreeLookup = no_trees  # the parameterisable trees task nodes may call
 
     def __post_init__(self) -> None:
         self.tree_ids: set[str] = set()
@@ -218,13 +241,19 @@ class _Loader:
         if problem:
             raise self._error(problem, tree_id, node)
         wanted = self.skills.parameter_type(call.skill_id)
+        called = self.trees(call.skill_id) if wanted is None else None
+        if called is not None:
+            wanted = called.description.parameter_description.parameter_message_full_name
+            task.called_tree_state.CopyFrom(called)
+            self._rename_trees(task.called_tree_state)
         if wanted is None:
             raise self._error(f"unknown skill {call.skill_id!r}", tree_id, node)
         given = call.parameters.type_url.rsplit("/", 1)[-1] if call.HasField("parameters") else ""
         if given and given != wanted:
             expected = wanted or "no parameters"
+            what = "parameterised tree" if called is not None else "skill"
             raise self._error(
-                f"skill {call.skill_id!r} takes {expected}, the parameters are {given}",
+                f"{what} {call.skill_id!r} takes {expected}, the parameters are {given}",
                 tree_id,
                 node,
             )
@@ -249,6 +278,14 @@ class _Loader:
             except PathError as exc:
                 raise self._error(f"{where}: {exc}", tree_id, node) from exc
             self.cel(assignment.cel_expression, tree_id, node.id, f"{where}.cel_expression")
+
+    def _rename_trees(self, called: BehaviorTree) -> None:
+        """Fresh tree ids for a called tree's instance and every tree nested in it."""
+        for tree in _trees_in(called):
+            tree.tree_id = self.new_tree_id()
+            if tree.tree_id in self.tree_ids:
+                raise TreeValidationError("tree_id is used twice", tree_id=tree.tree_id)
+            self.tree_ids.add(tree.tree_id)
 
     # -- conditions and CEL ----------------------------------------------------------------
 
@@ -295,6 +332,20 @@ def _nodes_of(root: Node) -> Iterator[Node]:
         yield from _nodes_of(child)
 
 
+def _trees_in(tree: BehaviorTree) -> Iterator[BehaviorTree]:
+    """A loaded tree and every tree nested in it (sub-trees, condition trees, called trees)."""
+    yield tree
+    for node in _nodes_of(tree.root):
+        if node_kind(node) == "sub_tree":
+            yield from _trees_in(node.sub_tree.tree)
+        elif node_kind(node) == "task" and node.task.HasField("called_tree_state"):
+            yield from _trees_in(node.task.called_tree_state)
+        for path, cond in own_conditions(node).items():
+            for _, part in sub_conditions(cond, path):
+                if part.WhichOneof("condition_type") == "behavior_tree":
+                    yield from _trees_in(part.behavior_tree)
+
+
 def _listed(names: Collection[str]) -> str:
     return ", ".join(names) if names else "none"
 
@@ -323,6 +374,7 @@ def load_tree(
     skills: SkillSignatures,
     new_tree_id: Callable[[], str],
     handles: Collection[str] = (),
+    trees: TreeLookup = no_trees,
 ) -> BehaviorTree:
     """Validate `tree` and return a copy with ids assigned and output-only fields cleared.
 
@@ -333,7 +385,7 @@ def load_tree(
     loaded = BehaviorTree()
     loaded.CopyFrom(tree)
     slots = tuple(sorted(loaded.description.resource_selectors))
-    _Loader(skills, new_tree_id, tuple(handles), slots).tree(loaded)
+    _Loader(skills, new_tree_id, tuple(handles), slots, trees).tree(loaded)
     try:  # only the operation's own tree's description counts (§5.14)
         signature_of(loaded)
     except SignatureError as exc:

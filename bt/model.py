@@ -3,7 +3,10 @@
 The tree itself stays the protobuf message the client uploaded (ids assigned on load). The
 index adds what the engine needs to walk it without recursion through the message: each node's
 parent and ordered children, the conditions attached to it, and the trees nested in it
-(sub-trees and condition trees, each with its own id space).
+(sub-trees and condition trees, each with its own id space). A task node that calls a
+parameterisable tree holds the instance of that tree in `task.called_tree_state` (filled by the
+loader); it is indexed like a sub-tree, but it and every tree nested in it use the blackboard
+scope of that call (`TreeIndex.scopes`) instead of the enclosing one.
 """
 
 from __future__ import annotations
@@ -100,6 +103,12 @@ def sub_conditions(cond: Condition, path: str) -> Iterator[tuple[str, Condition]
         yield from sub_conditions(getattr(cond, "not"), f"{path}.not")
 
 
+def call_scope(called_tree_id: str) -> str:
+    """The blackboard scope of a parameterisable-tree call: named after the instance's tree id,
+    which is unique within the operation."""
+    return f"call:{called_tree_id}"
+
+
 class TreeIndex:
     """All trees of an operation (process tree, sub-trees, condition trees), indexed by address."""
 
@@ -108,7 +117,10 @@ class TreeIndex:
         self.trees: dict[str, BehaviorTree] = {}
         self.roots: dict[str, NodeKey] = {}
         self.nodes: dict[NodeKey, NodeInfo] = {}
-        self._add_tree(tree, parent=None)
+        # The blackboard scope of each tree run by a parameterisable-tree call (its own id
+        # space's scope); a tree not listed uses the process scope.
+        self.scopes: dict[str, str] = {}
+        self._add_tree(tree, parent=None, scope="")
 
     @property
     def process_tree_id(self) -> str:
@@ -131,12 +143,25 @@ class TreeIndex:
             yield child
             yield from self.descendants(child)
 
-    def _add_tree(self, tree: BehaviorTree, parent: NodeKey | None) -> None:
-        self.trees[tree.tree_id] = tree
-        if tree.HasField("root"):
-            self.roots[tree.tree_id] = self._add_node(tree.tree_id, tree.root, parent)
+    def called_tree(self, key: NodeKey) -> BehaviorTree | None:
+        """The parameterisable tree a task node calls, None for a skill call."""
+        info = self.nodes[key]
+        if info.kind == "task" and info.node.task.HasField("called_tree_state"):
+            return info.node.task.called_tree_state
+        return None
 
-    def _add_node(self, tree_id: str, node: Node, parent: NodeKey | None) -> NodeKey:
+    def called_trees(self) -> list[BehaviorTree]:
+        """The instances of every parameterisable tree the operation's task nodes call."""
+        return [tree for key in self.nodes if (tree := self.called_tree(key)) is not None]
+
+    def _add_tree(self, tree: BehaviorTree, parent: NodeKey | None, scope: str) -> None:
+        self.trees[tree.tree_id] = tree
+        if scope:
+            self.scopes[tree.tree_id] = scope
+        if tree.HasField("root"):
+            self.roots[tree.tree_id] = self._add_node(tree.tree_id, tree.root, parent, scope)
+
+    def _add_node(self, tree_id: str, node: Node, parent: NodeKey | None, scope: str) -> NodeKey:
         key = (tree_id, node.id)
         info = NodeInfo(key=key, node=node, kind=node_kind(node), parent=parent)
         self.nodes[key] = info
@@ -146,11 +171,16 @@ class TreeIndex:
                 info.all_conditions[sub_path] = part
                 if part.WhichOneof("condition_type") == "behavior_tree":
                     info.condition_trees[sub_path] = part.behavior_tree.tree_id
-                    self._add_tree(part.behavior_tree, parent=key)
+                    self._add_tree(part.behavior_tree, parent=key, scope=scope)
+        nested = None
         if info.kind == "sub_tree":
-            self._add_tree(node.sub_tree.tree, parent=key)
-            if node.sub_tree.tree.HasField("root"):
-                info.children.append(self.roots[node.sub_tree.tree.tree_id])
+            nested = node.sub_tree.tree
+            self._add_tree(nested, parent=key, scope=scope)
+        elif info.kind == "task" and node.task.HasField("called_tree_state"):
+            nested = node.task.called_tree_state
+            self._add_tree(nested, parent=key, scope=call_scope(nested.tree_id))
         else:
-            info.children = [self._add_node(tree_id, c, key) for c in slot_children(node)]
+            info.children = [self._add_node(tree_id, c, key, scope) for c in slot_children(node)]
+        if nested is not None and nested.HasField("root"):
+            info.children.append(self.roots[nested.tree_id])
         return key

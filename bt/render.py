@@ -80,7 +80,7 @@ def render_tree(
                 else:
                     cond.satisfied = known.satisfied
     for tree_id, sub in index.trees.items():
-        sub.blackboard_scope = PROCESS_SCOPE
+        sub.blackboard_scope = index.scopes.get(tree_id, PROCESS_SCOPE)
         root = index.roots.get(tree_id)
         if tree_id == index.process_tree_id and process_tree_state is not None:
             sub.state = process_tree_state  # type: ignore[assignment]

@@ -163,8 +163,12 @@ class TreeState:
 
 
 def _node_state_changed(state: TreeState, index: TreeIndex, e: ev.NodeStateChanged) -> None:
-    rt = state.nodes[(e.tree_id, e.node_id)]
+    key = (e.tree_id, e.node_id)
+    rt = state.nodes[key]
     rt.state = e.to_state
+    # A parameterised-tree call has no skill call to say its task state is RUNNING.
+    if e.to_state == NodeState.RUNNING and rt.task_state is None and index.called_tree(key):
+        rt.task_state = TaskState.RUNNING
     if e.recovered:
         rt.recovered = True
     if e.to_state == NodeState.FAILED:

@@ -112,9 +112,11 @@ def _created(s: OperationState, e: ev.OperationCreated) -> None:
     _named(s, e)
     s.tree = BehaviorTree()
     s.tree.CopyFrom(e.behavior_tree)
-    with contextlib.suppress(SignatureError):  # checked on create; builds its types again
-        signature_of(s.tree)
     s.index = TreeIndex(s.tree)
+    # Checked on create; builds the types of its own and of its called trees' signatures again.
+    for tree in [s.tree, *s.index.called_trees()]:
+        with contextlib.suppress(SignatureError):
+            signature_of(tree)
     s.run = TreeState.initial(s.index)
 
 

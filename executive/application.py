@@ -327,7 +327,7 @@ class Executive:
                         f"at most {self.config.max_operations} operation(s) may exist; delete "
                         f"one first: {existing}"
                     )
-                loaded = self._load(tree)
+                loaded = self._load(tree, await self._parameterised_trees())
             except (PreconditionError, InvalidRequestError) as exc:
                 await self.record_rejection(record, exc)
                 raise
@@ -344,16 +344,32 @@ class Executive:
             self._operations[name] = op
             return op
 
-    def _load(self, tree: behavior_tree_pb2.BehaviorTree) -> behavior_tree_pb2.BehaviorTree:
+    def _load(
+        self,
+        tree: behavior_tree_pb2.BehaviorTree,
+        trees: dict[str, behavior_tree_pb2.BehaviorTree],
+    ) -> behavior_tree_pb2.BehaviorTree:
         try:
             return load_tree(
                 tree,
                 skills=self.skills,
                 new_tree_id=lambda: str(uuid.uuid4()),
                 handles=cell_handles(self.world is not None),
+                trees=trees.get,
             )
         except TreeValidationError as exc:
             raise InvalidTreeError(str(exc), tree_id=exc.tree_id, node_id=exc.node_id) from exc
+
+    async def _parameterised_trees(self) -> dict[str, behavior_tree_pb2.BehaviorTree]:
+        """The loaded trees of the existing operations that have a description (what
+        SkillCatalog lists as parameterised trees), by description id, for task nodes to call
+        (§5.23); an operation start-up took at rest is folded first to know its tree."""
+        found: dict[str, behavior_tree_pb2.BehaviorTree] = {}
+        for op in list(self._operations.values()):
+            tree = (await op.loaded()).state.tree
+            if tree.HasField("description") and tree.description.id:
+                found.setdefault(tree.description.id, tree)
+        return found
 
     async def command(
         self, name: str, command: str, request: Message, actor: Actor, decide: Decide

@@ -13,7 +13,7 @@ give the same events.
 from __future__ import annotations
 
 import enum
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any as AnyType
 
@@ -161,12 +161,17 @@ def node_transitions(events: list[Message]) -> dict[NodeKey, list[int]]:
     return out
 
 
-def load(tree: BehaviorTree | str) -> BehaviorTree:
-    """Validate and assign ids as CreateOperation does (tree ids numbered, not random)."""
+def load(tree: BehaviorTree | str, pbts: Sequence[BehaviorTree] = ()) -> BehaviorTree:
+    """Validate and assign ids as CreateOperation does (tree ids numbered, not random);
+    `pbts` are loaded parameterisable trees that task nodes may call by `description.id`."""
     message = text_format.Parse(tree, BehaviorTree()) if isinstance(tree, str) else tree
     counter = iter(range(1, 1_000_000))
+    known = {t.description.id: t for t in pbts}
     return load_tree(
-        message, skills=SkillRegistry(builtin_skills()), new_tree_id=lambda: f"t{next(counter)}"
+        message,
+        skills=SkillRegistry(builtin_skills()),
+        new_tree_id=lambda: f"t{next(counter)}",
+        trees=known.get,
     )
 
 
@@ -178,6 +183,7 @@ def drive(
     step_wise: bool = False,
     max_steps: int = 10_000,
     after_step: Callable[[TreeIndex, TreeState, list[Message]], None] | None = None,
+    pbts: Sequence[BehaviorTree] = (),
 ) -> Run:
     """Run `tree` (text format or message) to its end; see the module docstring.
 
@@ -187,8 +193,9 @@ def drive(
         step_wise: suspend whenever a node finishes (each suspension is resumed at once).
         after_step: called after every step with the index, the live state and that step's
             events.
+        pbts: loaded parameterisable trees the tree's task nodes may call.
     """
-    loaded = load(tree)
+    loaded = load(tree, pbts)
     index = TreeIndex(loaded)
     answer = by_node(script, lambda: index) if isinstance(script, Mapping) else script
     driver = _Driver(index, TreeState.initial(index), answer, step_wise)

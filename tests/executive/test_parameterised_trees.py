@@ -3,10 +3,18 @@ value and resource slots; the client's types travel only as descriptor sets."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from pathlib import Path
+
 import grpc
 import pytest
 from executive_pb.executive.v1 import skill_catalog_pb2, skill_catalog_pb2_grpc
-from executive_pb.intrinsic.executive import run_response_pb2
+from executive_pb.intrinsic.executive import (
+    blackboard_service_pb2,
+    blackboard_service_pb2_grpc,
+    run_metadata_pb2,
+    run_response_pb2,
+)
 from executive_pb.intrinsic.skills import skills_pb2
 from google.protobuf import (
     any_pb2,
@@ -23,6 +31,8 @@ from tests.conftest import NOOP, BehaviorTree, Cell, task
 from tests.trees import S, blackboard_value, error_status, state
 
 F = descriptor_pb2.FieldDescriptorProto
+RunMetadata = run_metadata_pb2.RunMetadata
+TaskNode = BehaviorTree.TaskNode
 
 
 def client_types() -> descriptor_pb2.FileDescriptorProto:
@@ -217,3 +227,121 @@ def test_the_catalog_lists_the_loaded_tree_signature(cell: Cell) -> None:
     assert list(listed.resource_slots) == ["robot"]
     cell.client.delete(op.name)
     assert not stub.ListSkills(skill_catalog_pb2.ListSkillsRequest()).trees
+
+
+# --- calling a parameterised tree from a task node (§5.16, §5.23) -----------------------------
+
+
+@pytest.fixture
+def cell2(tmp_path: Path) -> Iterator[Cell]:
+    """An executive that holds two operations: the parameterised tree and its caller."""
+    c = Cell(tmp_path / "executive.db", max_operations=2)
+    yield c
+    c.close()
+
+
+def calling(parameters: any_pb2.Any | None, *, name: str = "call") -> BehaviorTree:
+    """A process tree whose task node calls `acme.pick_count` and keeps its result."""
+    sent = text_format.Parse(
+        f'tree_id: "main" root {{ sequence {{ children {{ name: "{name}" task {{ call_behavior {{ '
+        'skill_id: "acme.pick_count" return_value_name: "summary" } } } } }',
+        BehaviorTree(),
+    )
+    if parameters is not None:
+        sent.root.sequence.children[0].task.call_behavior.parameters.CopyFrom(parameters)
+    return sent
+
+
+def called(md: RunMetadata) -> BehaviorTree:
+    return md.behavior_tree.root.sequence.children[0].task.called_tree_state
+
+
+SUMMARY = "acme.pbt.Result{summary: params.label + '/' + string(params.count)}"
+
+
+def test_a_task_node_calls_a_loaded_parameterised_tree(cell2: Cell) -> None:
+    library = cell2.client.create(pbt(COUNTING, returns=SUMMARY))
+    op = cell2.client.create(calling(pack(Args(count=3, label="boxes"))))
+    cell2.client.start(op.name)
+    done = cell2.client.wait_stopped(op.name, timeout=10)
+    assert state_of(done) == S.SUCCEEDED, done.error
+    md = metadata_of(done)
+    # The instance is shown with its live states, under a tree id of its own and its own scope.
+    instance = called(md)
+    assert instance.tree_id not in ("pbt", "main")
+    assert instance.description.id == "acme.pick_count"
+    assert instance.state == BehaviorTree.SUCCEEDED
+    assert instance.blackboard_scope not in ("", "PROCESS_TREE")
+    assert state(md, "picked") == "SUCCEEDED" and state(md, "br") == "SUCCEEDED"
+    assert md.behavior_tree.root.sequence.children[0].task.state == TaskNode.SUCCEEDED
+    # The tree's return value is the task's result, under return_value_name.
+    stored = blackboard_value(cell2, done, "summary")
+    assert stored.type_url.endswith("acme.pbt.Result")
+    assert Result.FromString(stored.value).summary == "boxes/3"
+    # `params` lives in the call's scope, not in the caller's.
+    stub = blackboard_service_pb2_grpc.ExecutiveBlackboardStub(cell2.client.channel)
+    full = blackboard_service_pb2.ListBlackboardValuesRequest.FULL
+    listed = stub.ListBlackboardValues(
+        blackboard_service_pb2.ListBlackboardValuesRequest(operation_name=op.name, view=full)
+    )
+    scopes = {v.key: v.scope for v in listed.values}
+    assert scopes["params"] == instance.blackboard_scope
+    assert scopes["summary"] in ("", "PROCESS_TREE")
+    # The library operation itself never ran.
+    assert state_of(cell2.client.get(library.name)) == S.ACCEPTED
+
+
+def test_the_call_is_recorded_with_the_caller_and_survives_deleting_the_library(
+    cell2: Cell,
+) -> None:
+    library = cell2.client.create(pbt(COUNTING, returns=SUMMARY))
+    op = cell2.client.create(calling(pack(Args(count=1, label="none"))))
+    cell2.client.delete(library.name)
+    cell2.restart()  # the caller is rebuilt from its own log alone
+    cell2.client.start(op.name)
+    done = cell2.client.wait_stopped(op.name, timeout=10)
+    assert state_of(done) == S.SUCCEEDED, done.error
+    assert state(metadata_of(done), "picked") == "ACCEPTED"  # count 1: the branch is not taken
+    assert Result.FromString(blackboard_value(cell2, done, "summary").value).summary == "none/1"
+
+
+def test_an_unknown_tree_id_is_invalid_argument_naming_node_and_id(cell2: Cell) -> None:
+    with pytest.raises(grpc.RpcError) as err:
+        cell2.client.create(calling(pack(Args(count=1))))
+    assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+    assert "tree 'main', node 2: unknown skill 'acme.pick_count'" in err.value.details()
+
+
+def test_parameters_of_another_type_are_invalid_argument_naming_both(cell2: Cell) -> None:
+    cell2.client.create(pbt(COUNTING, returns=SUMMARY))
+    with pytest.raises(grpc.RpcError) as err:
+        cell2.client.create(calling(pack(wrappers_pb2.StringValue(value="x"))))
+    assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+    details = err.value.details()
+    assert "node 2" in details and "acme.pick_count" in details
+    assert "acme.pbt.Args" in details and "google.protobuf.StringValue" in details
+
+
+def test_missing_parameters_fail_the_node_naming_the_declared_type(cell2: Cell) -> None:
+    cell2.client.create(pbt(COUNTING, returns=SUMMARY))
+    op = cell2.client.create(calling(None))
+    cell2.client.start(op.name)
+    done = cell2.client.wait_stopped(op.name, timeout=10)
+    assert state_of(done) == S.FAILED
+    title = error_status(done).title
+    assert "acme.pick_count" in title and "acme.pbt.Args; none were given" in title, title
+    assert state(metadata_of(done), "call") == "FAILED"
+
+
+def test_a_failure_inside_the_called_tree_fails_the_caller(cell2: Cell) -> None:
+    failing = '{ name: "broken" fail { } decorators { on_failure { emit_extended_status { ' \
+        'extended_status { title: "no boxes left" } } } } }'  # fmt: skip
+    cell2.client.create(pbt(failing, returns=SUMMARY))
+    op = cell2.client.create(calling(pack(Args(count=3))))
+    cell2.client.start(op.name)
+    done = cell2.client.wait_stopped(op.name, timeout=10)
+    assert state_of(done) == S.FAILED
+    assert error_status(done).title == "no boxes left"
+    md = metadata_of(done)
+    assert state(md, "broken") == "FAILED" and state(md, "call") == "FAILED"
+    assert called(md).state == BehaviorTree.FAILED
