@@ -243,6 +243,8 @@ class _Loader:
         wanted = self.skills.parameter_type(call.skill_id)
         called = self.trees(call.skill_id) if wanted is None else None
         if called is not None:
+            if problem := _slots_problem(call, called, self.handles):
+                raise self._error(problem, tree_id, node)
             wanted = called.description.parameter_description.parameter_message_full_name
             task.called_tree_state.CopyFrom(called)
             self._rename_trees(task.called_tree_state)
@@ -365,6 +367,26 @@ def _resource_problem(call: BehaviorCall, slots: tuple[str, ...], handles: tuple
             )
         if kind is None:
             return f"{where}: neither handle nor reference"
+    return ""
+
+
+def _slots_problem(call: BehaviorCall, called: BehaviorTree, handles: tuple[str, ...]) -> str:
+    """What is wrong with the `resources` of a call of a parameterisable tree, or "": as on
+    StartOperation (§5.23), every key must be a slot the tree declares, and a declared slot
+    left out takes the cell's handle of its name, if there is one."""
+    slots = sorted(called.description.resource_selectors)
+    for slot in sorted(call.resources):
+        if slot not in slots:
+            return (
+                f"call_behavior.resources[{slot!r}]: parameterised tree {call.skill_id!r} "
+                f"declares no resource slot {slot!r} (slots: {_listed(slots)})"
+            )
+    for slot in slots:
+        if slot not in call.resources and slot not in handles:
+            return (
+                f"call_behavior.resources: no resource for slot {slot!r} of parameterised tree "
+                f"{call.skill_id!r}; bind it (available: {_listed(handles)})"
+            )
     return ""
 
 

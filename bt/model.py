@@ -120,7 +120,9 @@ class TreeIndex:
         # The blackboard scope of each tree run by a parameterisable-tree call (its own id
         # space's scope); a tree not listed uses the process scope.
         self.scopes: dict[str, str] = {}
-        self._add_tree(tree, parent=None, scope="")
+        # The task node whose call runs each such tree (nested trees included).
+        self.callers: dict[str, NodeKey] = {}
+        self._add_tree(tree, parent=None)
 
     @property
     def process_tree_id(self) -> str:
@@ -154,33 +156,39 @@ class TreeIndex:
         """The instances of every parameterisable tree the operation's task nodes call."""
         return [tree for key in self.nodes if (tree := self.called_tree(key)) is not None]
 
-    def _add_tree(self, tree: BehaviorTree, parent: NodeKey | None, scope: str) -> None:
+    def _add_tree(
+        self, tree: BehaviorTree, parent: NodeKey | None, call: tuple[NodeKey, str] | None = None
+    ) -> None:
+        """Index `tree`; `call` is (the calling task node, the call's scope) for a tree run by
+        a parameterisable-tree call."""
         self.trees[tree.tree_id] = tree
-        if scope:
-            self.scopes[tree.tree_id] = scope
+        if call is not None:
+            self.callers[tree.tree_id], self.scopes[tree.tree_id] = call
         if tree.HasField("root"):
-            self.roots[tree.tree_id] = self._add_node(tree.tree_id, tree.root, parent, scope)
+            self.roots[tree.tree_id] = self._add_node(tree.tree_id, tree.root, parent)
 
-    def _add_node(self, tree_id: str, node: Node, parent: NodeKey | None, scope: str) -> NodeKey:
+    def _add_node(self, tree_id: str, node: Node, parent: NodeKey | None) -> NodeKey:
         key = (tree_id, node.id)
         info = NodeInfo(key=key, node=node, kind=node_kind(node), parent=parent)
         self.nodes[key] = info
+        # Nested trees run in the same call as this one, if any.
+        call = (self.callers[tree_id], self.scopes[tree_id]) if tree_id in self.callers else None
         info.conditions = own_conditions(node)
         for path, cond in info.conditions.items():
             for sub_path, part in sub_conditions(cond, path):
                 info.all_conditions[sub_path] = part
                 if part.WhichOneof("condition_type") == "behavior_tree":
                     info.condition_trees[sub_path] = part.behavior_tree.tree_id
-                    self._add_tree(part.behavior_tree, parent=key, scope=scope)
+                    self._add_tree(part.behavior_tree, parent=key, call=call)
         nested = None
         if info.kind == "sub_tree":
             nested = node.sub_tree.tree
-            self._add_tree(nested, parent=key, scope=scope)
+            self._add_tree(nested, parent=key, call=call)
         elif info.kind == "task" and node.task.HasField("called_tree_state"):
             nested = node.task.called_tree_state
-            self._add_tree(nested, parent=key, scope=call_scope(nested.tree_id))
+            self._add_tree(nested, parent=key, call=(key, call_scope(nested.tree_id)))
         else:
-            info.children = [self._add_node(tree_id, c, key, scope) for c in slot_children(node)]
+            info.children = [self._add_node(tree_id, c, key) for c in slot_children(node)]
         if nested is not None and nested.HasField("root"):
             info.children.append(self.roots[nested.tree_id])
         return key

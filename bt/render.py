@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from bt.model import BehaviorTree, TreeIndex
-from bt.resources import call_handles
+from bt.resources import binding_at, call_handles
 from bt.state import PROCESS_SCOPE, NodeState, TreeState
 
 TreeState_ = BehaviorTree  # the enum lives on the message: BehaviorTree.State
@@ -67,7 +67,8 @@ def render_tree(
             call = state.calls.get(rt.call_id) if rt.call_id else None
             if call is not None and call.in_flight:
                 behavior = node.task.call_behavior
-                behavior.resources_current.update(call_handles(behavior, bound or {}))
+                seen = binding_at(index, key, bound or {})
+                behavior.resources_current.update(call_handles(behavior, seen))
         for path, cond in info.all_conditions.items():
             known = state.conditions.get((key[0], key[1], path))
             if known is None:

@@ -17,7 +17,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Final
 
-from bt.resources import call_handles
+from bt.resources import binding_at, call_handles
 from bt.signature import TreeSignature
 from executive.errors import InvalidRequestError
 
@@ -88,4 +88,4 @@ def bound_handles(s: OperationState, call: SkillCall) -> dict[str, str]:
     if info is None or info.kind != "task":
         return {}
     bound = s.started.resources if s.started is not None else {}
-    return call_handles(info.node.task.call_behavior, bound)
+    return call_handles(info.node.task.call_behavior, binding_at(s.index, call.key, bound))

@@ -345,3 +345,47 @@ def test_a_failure_inside_the_called_tree_fails_the_caller(cell2: Cell) -> None:
     md = metadata_of(done)
     assert state(md, "broken") == "FAILED" and state(md, "call") == "FAILED"
     assert called(md).state == BehaviorTree.FAILED
+
+
+def test_the_called_trees_slots_are_bound_by_the_calls_resources(cell2: Cell) -> None:
+    inner = (
+        '{ name: "inner" task { call_behavior { skill_id: "executive.test.resources" '
+        'resources { key: "motion" value { reference: "robot" } } '
+        'resources { key: "tool" value { reference: "hand" } } return_value_name: "seen" } } }'
+    )
+    library = pbt(inner, params="", returns="seen")
+    library.description.return_value_description.return_value_message_full_name = (
+        "google.protobuf.StringValue"
+    )
+    for slot in ("robot", "hand"):
+        library.description.resource_selectors[slot].capability_names.append("acme.Motion")
+    cell2.client.create(library)
+    caller = calling(None)
+    caller.description.id = "acme.cell"
+    caller.description.resource_selectors["tool"].capability_names.append("acme.Motion")
+    resources = caller.root.sequence.children[0].task.call_behavior.resources
+    resources["robot"].handle = "arm"
+    resources["hand"].reference = "tool"  # the caller's own slot, bound on StartOperation
+    op = cell2.client.create(caller)
+    cell2.client.start(op.name, resources={"tool": "gripper"})
+    done = cell2.client.wait_stopped(op.name, timeout=10)
+    assert state_of(done) == S.SUCCEEDED, done.error
+    seen = wrappers_pb2.StringValue.FromString(blackboard_value(cell2, done, "summary").value)
+    assert seen.value == "motion=arm,tool=gripper"
+
+
+def test_call_resources_the_called_tree_does_not_declare_are_refused(cell2: Cell) -> None:
+    library = pbt(NOOP, params="", returns="")
+    library.description.resource_selectors["hand"].capability_names.append("acme.Motion")
+    cell2.client.create(library)
+    for spec, mentions in [
+        ({"robot": "arm"}, "declares no resource slot 'robot' (slots: hand)"),
+        ({}, "no resource for slot 'hand' of parameterised tree 'acme.pick_count'"),
+    ]:
+        caller = calling(None)
+        for slot, handle in spec.items():
+            caller.root.sequence.children[0].task.call_behavior.resources[slot].handle = handle
+        with pytest.raises(grpc.RpcError) as err:
+            cell2.client.create(caller)
+        assert err.value.code() == grpc.StatusCode.INVALID_ARGUMENT
+        assert "node 2" in err.value.details() and mentions in err.value.details()
