@@ -39,7 +39,6 @@ from bt.state import (
     PROCESS_SCOPE,
     TERMINAL_NODE_STATES,
     CondState,
-    NodeRuntime,
     NodeState,
     Outcome,
     TreeState,
@@ -109,8 +108,9 @@ class Engine:
         self.index = index
         self.state = state
         self._process_scope = scope
-        # The blackboard scope of the node being driven: the process scope, or the scope of the
-        # parameterisable-tree call the node runs in (`TreeIndex.scopes`).
+        # The blackboard scope of the nodes being driven: the process scope, or the scope of
+        # the parameterisable-tree call they run in (`TreeIndex.scopes`); switched only where
+        # a call's tree is entered, so other trees pay nothing for it.
         self.scope = scope
         self._fold = fold or (lambda event: apply(state, index, event))
         self._events: list[Message] = []
@@ -122,6 +122,7 @@ class Engine:
         """Advance the tree from `root` as far as it can go without waiting; return the events."""
         self._events = []
         self._opts = opts
+        self.scope = self._scope_of(root)
         # On _Halt every event so far is applied; the next tick resumes from the state.
         with contextlib.suppress(_Halt):
             self._drive(root, opts.cancel)
@@ -142,6 +143,9 @@ class Engine:
                 self._update_task(self.index.info(call.key), False)
         return self._events
 
+    def _scope_of(self, key: NodeKey) -> str:
+        return self.index.scopes.get(key[0], self._process_scope)
+
     def emit(self, event: Message) -> None:
         self._fold(event)
         self._events.append(event)
@@ -153,17 +157,6 @@ class Engine:
         rt = self.state.nodes[key]
         if rt.state not in _MOVABLE:
             return rt.state  # finished, or suspended: nothing to do (the common case)
-        outer = self.scope
-        self.scope = self._scope_of(key)
-        try:
-            return self._move(key, rt, cancel)
-        finally:
-            self.scope = outer
-
-    def _scope_of(self, key: NodeKey) -> str:
-        return self.index.scopes.get(key[0], self._process_scope)
-
-    def _move(self, key: NodeKey, rt: NodeRuntime, cancel: bool) -> int:
         if rt.state == NodeState.ACCEPTED:
             if cancel or not self._opts.allow_start:
                 return rt.state
@@ -687,7 +680,11 @@ class Engine:
                 return
             if not self._pass_parameters(info, called):
                 return
-        s = self._drive(root, cancel)
+        outer, self.scope = self.scope, self.index.scopes[called.tree_id]
+        try:
+            s = self._drive(root, cancel)
+        finally:
+            self.scope = outer
         if s == NodeState.FAILED:
             self._finish_like(info.key, root)
         elif s == NodeState.SUCCEEDED:

@@ -124,3 +124,39 @@ def test_an_uploaded_called_tree_state_is_refused() -> None:
     loaded = load(caller(), [pbt()])  # output only: a client sending it back is an error
     with pytest.raises(TreeValidationError, match="called_tree_state is output only"):
         load(loaded, [pbt()])
+
+
+QUAD = """
+tree_id: "quad"
+description {
+  id: "acme.quad"
+  parameter_description { parameter_message_full_name: "google.protobuf.Int64Value" }
+}
+root { sequence {
+  children { task { call_behavior { skill_id: "acme.double" return_value_name: "once"
+    parameters { [type.googleapis.com/google.protobuf.Int64Value] { } }
+    assignments { parameter_path: "value" cel_expression: "params" } } } }
+  children { task { call_behavior { skill_id: "acme.double" return_value_name: "twice"
+    parameters { [type.googleapis.com/google.protobuf.Int64Value] { } }
+    assignments { parameter_path: "value" cel_expression: "once" } } } }
+} }
+return_value_expression: "twice"
+"""
+
+
+def test_a_called_tree_calls_another_each_call_in_a_scope_of_its_own() -> None:
+    double = pbt()
+    quad = load(QUAD, [double])
+    text = caller().replace("acme.double", "acme.quad")
+    done = drive(text, pbts=[double, quad])
+    assert op_state(done) == "SUCCEEDED", done.error
+    assert blackboard(done)["doubled"] == 20
+    outer = done.tree.root.sequence.children[1].task.called_tree_state
+    inner = [c.task.called_tree_state for c in outer.root.sequence.children]
+    tree_ids = {outer.tree_id, *(t.tree_id for t in inner)}
+    assert len(tree_ids) == 3 and not tree_ids & {"doubler", "quad", "main"}
+    params = [
+        wrappers_pb2.Int64Value.FromString(done.state.scope(call_scope(t))["params"].value).value
+        for t in (outer.tree_id, inner[0].tree_id, inner[1].tree_id)
+    ]
+    assert params == [5, 5, 10]
