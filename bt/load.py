@@ -4,6 +4,12 @@
 output-only field cleared, or raises `TreeValidationError` naming the tree and node at fault.
 Everything that can be checked before running is checked here: structure, ids, every CEL
 expression and parameter path, and every skill id with its parameter type.
+
+A task node whose `skill_id` names no skill but a parameterisable tree (§5.23) that `trees`
+knows (the executive's loaded operations) gets a copy of that tree as its
+`called_tree_state`, its tree ids renamed to fresh ones (§5.14 allows it). The operation's own
+loaded tree thus carries everything it runs, so its log stays complete when the called tree's
+operation is deleted later.
 """
 
 from __future__ import annotations
@@ -19,7 +25,15 @@ from google.protobuf.message import DecodeError
 from google.protobuf.unknown_fields import UnknownFieldSet
 
 from bt.cel import CelError, compile_condition, compile_expression
-from bt.model import BehaviorTree, Condition, Node, node_kind, own_conditions, slot_children
+from bt.model import (
+    BehaviorTree,
+    Condition,
+    Node,
+    node_kind,
+    own_conditions,
+    slot_children,
+    sub_conditions,
+)
 from bt.paths import PathError, parse_path
 from bt.signature import SignatureError, signature_of
 from bt.values import UnresolvableTypeError, duration_problem, unpack
@@ -42,6 +56,14 @@ class SkillSignatures(Protocol):
         a pool of their own, §8.8); None for the default pool."""
 
 
+TreeLookup = Callable[[str], BehaviorTree | None]
+"""The loaded parameterisable tree whose `description.id` is the given id, None if none."""
+
+
+def no_trees(skill_id: str) -> BehaviorTree | None:
+    return None
+
+
 class TreeValidationError(ValueError):
     """The tree cannot be loaded; names the tree and node at fault."""
 
@@ -61,6 +83,7 @@ class _Loader:
     new_tree_id: Callable[[], str]
     handles: tuple[str, ...] = ()  # the resource handles of the cell
     slots: tuple[str, ...] = ()  # the resource slots the operation's tree declares
+    trees: TreeLookup = no_trees  # the parameterisable trees task nodes may call
 
     def __post_init__(self) -> None:
         self.tree_ids: set[str] = set()
@@ -223,13 +246,21 @@ class _Loader:
         if problem:
             raise self._error(problem, tree_id, node)
         wanted = self.skills.parameter_type(call.skill_id)
+        called = self.trees(call.skill_id) if wanted is None else None
+        if called is not None:
+            if problem := _slots_problem(call, called, self.handles):
+                raise self._error(problem, tree_id, node)
+            wanted = called.description.parameter_description.parameter_message_full_name
+            task.called_tree_state.CopyFrom(called)
+            self._rename_trees(task.called_tree_state)
         if wanted is None:
             raise self._error(f"unknown skill {call.skill_id!r}", tree_id, node)
         given = call.parameters.type_url.rsplit("/", 1)[-1] if call.HasField("parameters") else ""
         if given and given != wanted:
             expected = wanted or "no parameters"
+            what = "parameterised tree" if called is not None else "skill"
             raise self._error(
-                f"skill {call.skill_id!r} takes {expected}, the parameters are {given}",
+                f"{what} {call.skill_id!r} takes {expected}, the parameters are {given}",
                 tree_id,
                 node,
             )
@@ -254,6 +285,14 @@ class _Loader:
             except PathError as exc:
                 raise self._error(f"{where}: {exc}", tree_id, node) from exc
             self.cel(assignment.cel_expression, tree_id, node.id, f"{where}.cel_expression")
+
+    def _rename_trees(self, called: BehaviorTree) -> None:
+        """Fresh tree ids for a called tree's instance and every tree nested in it."""
+        for tree in _trees_in(called):
+            tree.tree_id = self.new_tree_id()
+            if tree.tree_id in self.tree_ids:
+                raise TreeValidationError("tree_id is used twice", tree_id=tree.tree_id)
+            self.tree_ids.add(tree.tree_id)
 
     # -- conditions and CEL ----------------------------------------------------------------
 
@@ -300,6 +339,20 @@ def _nodes_of(root: Node) -> Iterator[Node]:
         yield from _nodes_of(child)
 
 
+def _trees_in(tree: BehaviorTree) -> Iterator[BehaviorTree]:
+    """A loaded tree and every tree nested in it (sub-trees, condition trees, called trees)."""
+    yield tree
+    for node in _nodes_of(tree.root):
+        if node_kind(node) == "sub_tree":
+            yield from _trees_in(node.sub_tree.tree)
+        elif node_kind(node) == "task" and node.task.HasField("called_tree_state"):
+            yield from _trees_in(node.task.called_tree_state)
+        for path, cond in own_conditions(node).items():
+            for _, part in sub_conditions(cond, path):
+                if part.WhichOneof("condition_type") == "behavior_tree":
+                    yield from _trees_in(part.behavior_tree)
+
+
 def _listed(names: Collection[str]) -> str:
     return ", ".join(names) if names else "none"
 
@@ -322,12 +375,33 @@ def _resource_problem(call: BehaviorCall, slots: tuple[str, ...], handles: tuple
     return ""
 
 
+def _slots_problem(call: BehaviorCall, called: BehaviorTree, handles: tuple[str, ...]) -> str:
+    """What is wrong with the `resources` of a call of a parameterisable tree, or "": as on
+    StartOperation (§5.23), every key must be a slot the tree declares, and a declared slot
+    left out takes the cell's handle of its name, if there is one."""
+    slots = sorted(called.description.resource_selectors)
+    for slot in sorted(call.resources):
+        if slot not in slots:
+            return (
+                f"call_behavior.resources[{slot!r}]: parameterised tree {call.skill_id!r} "
+                f"declares no resource slot {slot!r} (slots: {_listed(slots)})"
+            )
+    for slot in slots:
+        if slot not in call.resources and slot not in handles:
+            return (
+                f"call_behavior.resources: no resource for slot {slot!r} of parameterised tree "
+                f"{call.skill_id!r}; bind it (available: {_listed(handles)})"
+            )
+    return ""
+
+
 def load_tree(
     tree: BehaviorTree,
     *,
     skills: SkillSignatures,
     new_tree_id: Callable[[], str],
     handles: Collection[str] = (),
+    trees: TreeLookup = no_trees,
 ) -> BehaviorTree:
     """Validate `tree` and return a copy with ids assigned and output-only fields cleared.
 
@@ -338,7 +412,7 @@ def load_tree(
     loaded = BehaviorTree()
     loaded.CopyFrom(tree)
     slots = tuple(sorted(loaded.description.resource_selectors))
-    _Loader(skills, new_tree_id, tuple(handles), slots).tree(loaded)
+    _Loader(skills, new_tree_id, tuple(handles), slots, trees).tree(loaded)
     try:  # only the operation's own tree's description counts (§5.14)
         signature_of(loaded)
     except SignatureError as exc:
