@@ -22,16 +22,18 @@ demo: $(STAMP)
 	$(VENV)/bin/executive verify --db demo.db
 	@echo "event log: demo.db ($$(wc -l < demo-events.jsonl) events exported to demo-events.jsonl); 3D recording: demo.html"
 
-test: $(STAMP)
+test: $(STAMP) browser
 	$(PY) proto/generate.py --check
 	$(PY) tests/contract/check_wire_contract.py --proto-root proto
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q
 
 # Debian's chromium, for tests/sim/test_page.py (Playwright drives it; it never downloads one).
+# Installed where this can (as root); elsewhere those tests skip and say why.
 browser:
-	@test -x /usr/bin/chromium || { $$( [ "$$(id -u)" = 0 ] || echo sudo ) apt-get update -qq && \
-	  $$( [ "$$(id -u)" = 0 ] || echo sudo ) apt-get install -y -qq chromium; }
+	@test -x /usr/bin/chromium || { [ "$$(id -u)" = 0 ] && apt-get update -qq && \
+	  apt-get install -y -qq chromium; } || \
+	  echo "no /usr/bin/chromium (install Debian's chromium as root): the 3D page tests skip"
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
