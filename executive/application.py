@@ -340,12 +340,7 @@ class Executive:
             record.accepted = True
             record.operation_name = name
             events = [record, *aggregate.decide_create(name, loaded, None, now)]
-            await self._append(stream_name(name), codec.encode_all(events), NO_STREAM)
-            state = fold(events)
-            state.version = len(events)
-            op = self._operation(state)
-            self._operations[name] = op
-            return op
+            return await self._create_stream(name, events)
 
     def _load(
         self,
@@ -454,7 +449,24 @@ class Executive:
             record.at.CopyFrom(now)
             record.accepted = True
             record.operation_name = name
+            return await self._create_stream(name, events)
+
+    async def _create_stream(self, name: str, events: list[Message]) -> Operation:
+        """Append a new operation's first events and take it on. An append that failed may
+        have committed all the same (the connection died during COMMIT): the log says, and
+        an operation it has is taken on, as if the append had answered."""
+        try:
             await self._append(stream_name(name), codec.encode_all(events), NO_STREAM)
-            op = self._operation(fold(events))
-            self._operations[name] = op
-            return op
+            state = fold(events)
+        except Exception:
+            try:
+                state = fold(await self._decoded(stream_name(name)))
+            except Exception:
+                log.exception("operation %s: cannot read its stream after a failed create", name)
+                raise
+            if not state.exists:
+                raise
+            log.warning("operation %s: its creation reported an error but committed", name)
+        op = self._operation(state)
+        self._operations[name] = op
+        return op

@@ -337,3 +337,29 @@ def test_a_create_the_log_cannot_take_is_unavailable_and_marks_the_store_down(
                 assert created.name
 
     asyncio.run(main())
+
+
+def test_a_create_that_committed_although_it_failed_is_taken_on(tmp_path: Path) -> None:
+    async def main() -> None:
+        async with await open_sqlite(tmp_path / "x.db") as store:
+            faulty = FaultyLog(store, "after", fail_at=0)  # written, then reported failed
+            app = Executive(faulty, default_skills())  # type: ignore[arg-type]
+            await app.start()
+            request = pb.CreateOperationRequest(
+                behavior_tree=tree(root(seq(task("executive.noop"))))
+            )
+            async with served(app) as stub:
+                faulty.arm()
+                created = await stub.CreateOperation(request)  # the log has it: it exists
+                assert faulty.failed
+                # The failure marked the store down until its probe wrote (a few ms).
+                await asyncio.wait_for(app.health.writable(), 10)
+                await stub.StartOperation(pb.StartOperationRequest(name=created.name))
+                wait = operations_pb2.WaitOperationRequest(name=created.name)
+                wait.timeout.FromSeconds(10)
+                done = await stub.WaitOperation(wait)
+                assert done.done and not done.HasField("error")
+                listed = await stub.ListOperations(operations_pb2.ListOperationsRequest())
+                assert [o.name for o in listed.operations] == [created.name]
+
+    asyncio.run(main())
