@@ -85,13 +85,7 @@ async def run_with_fault(
             request.name = op.name
             for _ in range(2):  # a start the log refused is given again, as a client would
                 try:
-                    await app.command(
-                        op.name,
-                        "StartOperation",
-                        request,
-                        SYSTEM,
-                        lambda s, now: aggregate.decide_start(s, request, now),
-                    )
+                    await app.start_operation(op.name, request, SYSTEM)
                     break
                 except LogError:
                     await asyncio.wait_for(app.health.writable(), DONE)
@@ -198,14 +192,7 @@ def test_a_refused_result_fails_its_call_naming_the_store_error(tmp_path: Path) 
                 # Appends: 0 the start, 1 the step that starts the call, 2 its result.
                 faulty.arm()
                 faulty.fail_at = 2
-                request = pb.StartOperationRequest(name=op.name)
-                await app.command(
-                    op.name,
-                    "StartOperation",
-                    request,
-                    SYSTEM,
-                    lambda s, now: aggregate.decide_start(s, request, now),
-                )
+                await app.start_operation(op.name, pb.StartOperationRequest(name=op.name), SYSTEM)
                 assert await op.wait(lambda s: s.state in lifecycle.TERMINAL, DONE)
                 final = op.committed_state()
                 assert final.state == S.FAILED
