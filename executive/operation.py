@@ -29,8 +29,10 @@ from executive_pb.executive.v1 import events_pb2 as ev
 from executive_pb.intrinsic.executive import run_metadata_pb2
 from google.protobuf import any_pb2, timestamp_pb2
 from google.protobuf.message import Message
+from google.rpc import code_pb2
 
 from bt.state import SkillCall
+from bt.status import node_status
 from eventstore import Recorder
 from executive import codec
 from executive.aggregate import OperationState, evolve, fold
@@ -41,7 +43,7 @@ from executive.history import operation_events
 from executive.lifecycle import TERMINAL
 from executive.recovery import RecoveryPolicy, recovery_events
 from executive.resources import bound_handles
-from executive.run_step import next_events
+from executive.run_step import MOVING, failure_event, next_events
 from executive.run_world import RunWorld
 from executive.skill_runner import SkillRunner, log_if_failed
 from executive.store_health import StoreHealth, cannot_write, refused
@@ -59,6 +61,7 @@ Decide = Callable[[OperationState, timestamp_pb2.Timestamp], Sequence[Message]]
 log = logging.getLogger("executive.operation")
 
 RESULT_NOT_RECORDED = 102  # the log refused a skill's result: the call fails with why
+STEP_FAILED = 103  # deciding the run's next step raised: the run fails with why
 # States in which every call the log shows in flight has a task of ours (or gets one).
 ATTENDED = frozenset({S.RUNNING, S.SUSPENDING, S.CANCELING})
 MAX_BACKOFF = 2.0  # seconds
@@ -298,19 +301,44 @@ class Operation:
                 if events:
                     await self._commit(events, applied=True)
             except Exception as exc:
-                if cannot_write(exc) or not refused(exc) or refusals:
+                if refused(exc) and not refusals:
+                    refusals += 1
+                    log.warning("operation %s: step refused by the log (%s); again", self.name, exc)
+                    continue
+                if cannot_write(exc) or refused(exc):
                     if not cannot_write(exc):
-                        log.exception("operation %s: the log refused a step", self.name)
+                        log.exception("operation %s: the log refused a step twice", self.name)
                     self._drive_when_writable()
                     return
-                refusals += 1
-                log.warning("operation %s: step refused by the log (%s); again", self.name, exc)
-                continue
+                # A bug while deciding or recording the step: nothing would drive the run on,
+                # so it fails, naming the error, rather than stay RUNNING with nothing running.
+                log.exception("operation %s: the next step could not be decided", self.name)
+                self._deciding = False
+                await self._fail_on_bug(exc)
+                return
             finally:
                 self._deciding = False
             if not events and not settled:
                 return
             self._dispatch(events)
+
+    async def _fail_on_bug(self, exc: Exception) -> None:
+        """End a run whose next step raised (a bug, not the log): FAILED, with an INTERNAL
+        ExtendedStatus naming the error, decided on the state rebuilt from the log."""
+        if not await self._resync() or self.state.state not in MOVING:
+            return
+        status = node_status(
+            f"internal error deciding the run's next step: {type(exc).__name__}: {exc}",
+            tree_id=self.state.tree.tree_id,
+            node_id=self.state.root[1],
+            code=STEP_FAILED,
+        )
+        failed = failure_event(self.state, self._clock(), status)
+        failed.error_code = code_pb2.INTERNAL
+        try:
+            await self._commit([failed], applied=False)
+        except Exception:
+            log.exception("operation %s: could not record that it failed", self.name)
 
     def _start_unattended_calls(self) -> None:
         """Start every call the log shows in flight that no task of ours runs: those a step

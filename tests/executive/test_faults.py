@@ -233,3 +233,38 @@ def test_every_append_of_a_pick_and_place_may_fail(tmp_path: Path, flavour: str)
         assert len(faulty.failed) == 1
         # The box is on the target (the tree checks it), whichever append failed.
         assert state == S.SUCCEEDED, faulty.failed
+
+
+def test_a_step_that_raises_fails_the_run_instead_of_leaving_it_running(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A bug in deciding a step (not the log) ends the run FAILED, naming the error."""
+    from executive import operation
+
+    decided = operation.next_events
+    steps = {"n": 0}
+
+    def buggy(*args: object, **kwargs: object) -> object:
+        steps["n"] += 1
+        if steps["n"] == 3:  # the start's first steps, then a bug
+            raise KeyError("a bug in the engine")
+        return decided(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(operation, "next_events", buggy)
+
+    async def main() -> None:
+        async with await open_sqlite(tmp_path / "x.db") as store:
+            app = Executive(store, default_skills())
+            await app.start()
+            try:
+                op = await app.create(tree(TREE), SYSTEM, pb.CreateOperationRequest())
+                await app.start_operation(op.name, pb.StartOperationRequest(name=op.name), SYSTEM)
+                assert await op.wait(lambda s: s.state in lifecycle.TERMINAL, DONE)
+                final = op.committed_state()
+                assert final.state == S.FAILED
+                assert final.error is not None and "a bug in the engine" in final.error.title
+                assert lifecycle.first_illegal_step(final.history) is None
+            finally:
+                await app.close()
+
+    asyncio.run(main())
