@@ -50,11 +50,11 @@ from rich.table import Table
 from bench.serve import ServeProcess
 from eventstore import ANY_VERSION, NO_STREAM, NewEvent, verify
 from executive import codec
-from executive.aggregate import fold, stream_name
+from executive.aggregate import fold
 from executive.application import Executive, ExecutiveConfig
 from executive.at_rest import at_rest_summary
 from executive.runtime import ServeConfig, default_skills, start_executive
-from executive.streams import AT_REST_STREAM
+from executive.streams import AT_REST_STREAM, stream_name
 from migrations import open_sqlite
 
 S = run_metadata_pb2.RunMetadata.State

@@ -38,9 +38,8 @@ from bt.state import (
 from executive import lifecycle, resources
 from executive.errors import InvalidRequestError, PreconditionError, WrongStateError
 from executive.log_context import new_id
-from executive.streams import stream_name
 
-__all__ = ["OperationState", "evolve", "fold", "fold_lifecycle", "stream_name", "transition"]
+__all__ = ["OperationState", "evolve", "fold", "fold_lifecycle", "transition"]
 
 S = run_metadata_pb2.RunMetadata.State
 BehaviorTree = behavior_tree_pb2.BehaviorTree

@@ -27,7 +27,7 @@ from google.protobuf.message import Message
 from bt.load import TreeValidationError, load_tree
 from eventstore import ANY_VERSION, NO_STREAM, NewEvent, Recorder
 from executive import aggregate, codec, log_context, timetravel
-from executive.aggregate import OperationState, fold, stream_name
+from executive.aggregate import OperationState, fold
 from executive.at_rest import at_rest_summary, record_at_rest
 from executive.errors import (
     ExecutiveError,
@@ -47,6 +47,7 @@ from executive.streams import (
     CLOSED_STREAM,
     EXECUTIVE_STREAM,
     OPERATION_PREFIX,
+    stream_name,
 )
 from executive.world_ids import WORLD_IDS
 from skills import SkillRegistry

@@ -24,8 +24,3 @@ SNAPSHOT_STREAM = "blackboard-snapshots"
 def stream_name(operation: str) -> str:
     """The stream of the operation named `operation`."""
     return f"{OPERATION_PREFIX}{operation}"
-
-
-def operation_of(stream: str) -> str | None:
-    """The operation whose stream `stream` is, or None for the executive's own streams."""
-    return stream.removeprefix(OPERATION_PREFIX) if stream.startswith(OPERATION_PREFIX) else None

@@ -15,7 +15,7 @@ from executive.cli._common import console
 if TYPE_CHECKING:
     from executive.cli import timeline
 
-# The stream of an operation's events (executive.aggregate.stream_name; a test checks they agree).
+# The stream of an operation's events (executive.streams.stream_name; a test checks they agree).
 OPERATION_STREAM = "operation-{}"
 
 

@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 
 import tests.trees
 from bt.model import TreeIndex
-from executive.aggregate import stream_name
 from executive.client import metadata_of, state_of
+from executive.streams import stream_name
 from tests.bt.harness import Phase, drive
 from tests.bt.random_trees import Shape, trees
 from tests.conftest import Cell

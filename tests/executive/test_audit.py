@@ -27,8 +27,9 @@ from grpc_health.v1 import health_pb2, health_pb2_grpc
 from bt.model import TreeIndex
 from eventstore import StoredEvent, is_database_url
 from executive import codec
-from executive.aggregate import fold, stream_name
+from executive.aggregate import fold
 from executive.client import metadata_of, state_of
+from executive.streams import stream_name
 from executive.views import run_metadata
 from migrations import open_store
 from tests import pg

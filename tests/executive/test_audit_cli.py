@@ -20,9 +20,9 @@ from executive_pb.intrinsic.executive import (
 )
 
 from executive import codec
-from executive.aggregate import stream_name
 from executive.client import metadata_of, state_of
 from executive.codec import to_json_line
+from executive.streams import stream_name
 from tests.conftest import Cell, tree
 from tests.executive.test_audit import RICH_TREE, log_records, node_states
 

@@ -317,9 +317,9 @@ def test_parser_constants_agree_with_what_they_stand_for() -> None:
     """The command line writes a few names out so that building the parser imports nothing."""
     from executive_pb.intrinsic.executive import run_metadata_pb2
 
-    from executive.aggregate import stream_name
     from executive.cli import log_view, runs, serve
     from executive.recovery import RecoveryPolicy
+    from executive.streams import stream_name
 
     assert tuple(run_metadata_pb2.RunMetadata.State.keys()[1:]) == runs.STATES
     assert tuple(policy.value for policy in RecoveryPolicy) == serve.RECOVERY_POLICIES

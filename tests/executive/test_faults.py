@@ -21,10 +21,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from executive import aggregate, codec, lifecycle
-from executive.aggregate import stream_name
 from executive.application import SYSTEM, Executive
 from executive.errors import LogError
 from executive.runtime import default_skills
+from executive.streams import stream_name
 from migrations import open_sqlite
 from tests.conftest import fail, log, task, tree, wait
 from tests.crash import oracle

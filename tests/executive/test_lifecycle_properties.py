@@ -49,11 +49,12 @@ from hypothesis.stateful import (
 from bt.load import load_tree
 from eventstore import StoredEvent
 from executive import aggregate, codec, lifecycle, log_context, views
-from executive.aggregate import OperationState, evolve, fold, stream_name
+from executive.aggregate import OperationState, evolve, fold
 from executive.application import EXECUTIVE_STREAM
 from executive.client import metadata_of, state_of
 from executive.errors import PreconditionError, WrongStateError
 from executive.runtime import default_skills
+from executive.streams import stream_name
 from migrations import open_store
 from tests import pg
 from tests.conftest import NOOP, Cell, fail, log, tree, wait

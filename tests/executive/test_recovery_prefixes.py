@@ -20,10 +20,10 @@ from executive_pb.intrinsic.executive import executive_service_pb2 as pb
 
 from eventstore import NO_STREAM, NewEvent, StoredEvent
 from executive import aggregate, codec, lifecycle
-from executive.aggregate import stream_name
 from executive.application import SYSTEM, Executive
 from executive.recovery import INTERRUPTED
 from executive.runtime import default_skills
+from executive.streams import stream_name
 from migrations import open_sqlite
 from tests.conftest import Cell, log, tree, wait
 from tests.trees import S, blackboard, data, loop, par, retry, root, seq

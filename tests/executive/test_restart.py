@@ -10,9 +10,9 @@ from executive_pb.intrinsic.executive import run_metadata_pb2
 
 from eventstore import is_database_url
 from executive import codec
-from executive.aggregate import stream_name
 from executive.client import metadata_of, state_of
 from executive.history import read_operation_events
+from executive.streams import stream_name
 from migrations import open_store
 from tests import pg
 from tests.conftest import Cell, tree, wait

@@ -16,8 +16,9 @@ from google.protobuf import duration_pb2, field_mask_pb2
 from grpc_status import rpc_status
 
 from executive import codec
-from executive.aggregate import fold, stream_name
+from executive.aggregate import fold
 from executive.client import metadata_of, state_of
+from executive.streams import stream_name
 from executive.views import run_metadata, served_metadata
 from migrations import open_store
 from tests.conftest import NOOP, Cell, fail, tree, wait

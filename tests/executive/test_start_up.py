@@ -18,9 +18,9 @@ from google.longrunning import operations_pb2
 from google.protobuf.message import Message
 
 from executive import aggregate, codec
-from executive.aggregate import fold, fold_lifecycle, stream_name
+from executive.aggregate import fold, fold_lifecycle
 from executive.client import metadata_of, state_of
-from executive.streams import AT_REST_STREAM
+from executive.streams import AT_REST_STREAM, stream_name
 from migrations import open_sqlite
 from tests.conftest import Cell, fail, log, task, tree, wait
 from tests.trees import S, blackboard, error_status, node, result, root, seq, sessionless, state

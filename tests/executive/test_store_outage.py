@@ -29,10 +29,10 @@ from grpc_health.v1 import health_pb2, health_pb2_grpc
 
 from eventstore import verify
 from executive import codec, lifecycle
-from executive.aggregate import stream_name
 from executive.application import Executive
 from executive.runtime import default_skills
 from executive.service.server import build_server
+from executive.streams import stream_name
 from migrations import open_sqlite
 from tests.conftest import Cell, task, tree
 from tests.crash import oracle

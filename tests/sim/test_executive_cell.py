@@ -222,7 +222,7 @@ def test_a_fork_after_the_pick_resumes_to_the_same_world(sim_cell: Cell) -> None
     from executive_pb.executive.v1 import audit_pb2, audit_pb2_grpc
 
     from executive import codec
-    from executive.aggregate import stream_name
+    from executive.streams import stream_name
     from migrations import open_sqlite
 
     op = sim_cell.client.create(pick_and_place())
